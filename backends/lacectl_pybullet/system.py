@@ -1,0 +1,344 @@
+"""The shoe scene in PyBullet: a shoe cylinder, two laces as Featherstone chains
+(two revolute joints per link pair), a connector, and two floating parallel-jaw
+grippers driven by lacectl's setpoint generator and spatial-force PID.
+
+Built once in its own DIRECT client; reset() restores the saved world
+(restoreState) and never rebuilds.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pybullet as pb
+from pybullet_utils.bullet_client import BulletClient
+
+from lacectl.conditions import InitialCondition
+from lacectl.gripper_control import SetpointGenerator, SpatialPID
+from lacectl.primitives import Move
+from lacectl.system import MoveResult, Observation, ShoeSystem, SystemInfo
+
+LACE_COLORS = ([0.85, 0.2, 0.15, 1], [0.15, 0.35, 0.85, 1])
+SIDES = (-1.0, 1.0)  # left lace / gripper on -y, right on +y
+
+
+def _rot_x(a):
+    return pb.getQuaternionFromEuler([a, 0.0, 0.0])
+
+
+def _universal(R_parent, direction):
+    """Angles (about parent x, then y) pointing a child link's z along `direction`."""
+    d = R_parent.T @ direction
+    beta = math.asin(max(-1.0, min(1.0, d[0])))
+    alpha = math.atan2(-d[1], d[2])
+    ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
+    Rx = np.array([[1, 0, 0], [0, ca, -sa], [0, sa, ca]])
+    Ry = np.array([[cb, 0, sb], [0, 1, 0], [-sb, 0, cb]])
+    return alpha, beta, R_parent @ Rx @ Ry
+
+
+def hanging_angles(R_anchor, n_links):
+    """Joint angles hanging a lace straight down from its anchor link's outer end,
+    the bend shared by the first two joints (each within the +-1 rad limits)."""
+    down = np.array([0.0, 0.0, -1.0])
+    mid = R_anchor[:, 2] + down
+    angles, R = [], R_anchor
+    for i, target in enumerate([mid / np.linalg.norm(mid), down] + [down] * (n_links - 3)):
+        if i >= n_links - 1:
+            break
+        a, b, R = _universal(R, target)
+        angles += [a, b]
+    return angles
+
+
+class _Gripper:
+    """One floating gripper: body (base) and two prismatic fingers (links 0, 1)."""
+
+    def __init__(self, system, position, rpy, color):
+        c, g = system.client, system.scene.gripper
+        bx, by, bz = (0.5 * v for v in g.body_size)
+        fx, fy, fz = (0.5 * v for v in g.finger_size)
+        kx, ky, kz = (0.5 * v for v in g.block_size)
+        body_col = c.createCollisionShape(pb.GEOM_BOX, halfExtents=[bx, by, bz])
+        body_vis = c.createVisualShape(pb.GEOM_BOX, halfExtents=[bx, by, bz], rgbaColor=color)
+        cols, viss = [], []
+        for sign in (-1.0, 1.0):
+            # finger link frame on the finger's inner face; x points outwards
+            centers = [[sign * fx, by + fy, 0.0],
+                       [sign * (kx - g.block_inset), by + 2 * fy - ky, 0.0]]
+            ext = [[fx, fy, fz], [kx, ky, kz]]
+            cols.append(c.createCollisionShapeArray([pb.GEOM_BOX] * 2, halfExtents=ext,
+                                                    collisionFramePositions=centers))
+            viss.append(c.createVisualShapeArray([pb.GEOM_BOX] * 2, halfExtents=ext,
+                                                 visualFramePositions=centers,
+                                                 rgbaColors=[[0.3, 0.3, 0.3, 1]] * 2))
+        self.body = c.createMultiBody(
+            baseMass=g.body_mass, baseCollisionShapeIndex=body_col, baseVisualShapeIndex=body_vis,
+            basePosition=list(position), baseOrientation=pb.getQuaternionFromEuler(list(rpy)),
+            linkMasses=[g.finger_mass] * 2, linkCollisionShapeIndices=cols,
+            linkVisualShapeIndices=viss, linkPositions=[[0, 0, 0]] * 2,
+            linkOrientations=[[0, 0, 0, 1]] * 2, linkInertialFramePositions=[[0, 0, 0]] * 2,
+            linkInertialFrameOrientations=[[0, 0, 0, 1]] * 2, linkParentIndices=[0, 0],
+            linkJointTypes=[pb.JOINT_PRISMATIC] * 2, linkJointAxis=[[-1, 0, 0], [1, 0, 0]])
+        for j in (-1, 0, 1):
+            c.changeDynamics(self.body, j, lateralFriction=g.friction, linearDamping=0.0,
+                             angularDamping=0.0)
+        for j in (0, 1):
+            c.changeDynamics(self.body, j, jointLowerLimit=0.0, jointUpperLimit=0.5 * g.max_width)
+        self.quat = pb.getQuaternionFromEuler(list(rpy))
+        self.start = (list(position), g.start_width)
+        weight = -system.scene.sim.gravity * (g.body_mass + 2 * g.finger_mass)
+        self.pid = SpatialPID(system.scene.controller, system.dt, weight)
+        self.setpoint = SetpointGenerator(system.scene.controller, position, g.start_width)
+
+
+class PyBulletShoeSystem(ShoeSystem):
+    """ShoeSystem on PyBullet. `scene.backend['pybullet']` may hold engine extras."""
+
+    def __init__(self, scene):
+        super().__init__(scene)
+        self.dt = scene.sim.timestep
+        self.client = BulletClient(connection_mode=pb.DIRECT)
+        extras = dict(scene.backend.get("pybullet", {}))
+        self._build(extras)
+        self._world_state = self.client.saveState()
+        self._time = 0.0
+        self.reset()
+
+    # --- building ----------------------------------------------------------------
+    def _build(self, extras):
+        c, s = self.client, self.scene
+        c.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSolverIterations=s.sim.solver_iterations,
+                                    numSubSteps=0, deterministicOverlappingPairs=1, **extras)
+        c.setGravity(0, 0, s.sim.gravity)
+        sh = s.shoe
+        q_shoe = pb.getQuaternionFromEuler([0, math.pi / 2, 0])  # cylinder axis along world x
+        self.shoe = c.createMultiBody(
+            0, c.createCollisionShape(pb.GEOM_CYLINDER, radius=sh.radius, height=sh.length),
+            c.createVisualShape(pb.GEOM_CYLINDER, radius=sh.radius, length=sh.length,
+                                rgbaColor=[0.55, 0.4, 0.25, 1]),
+            basePosition=list(sh.center), baseOrientation=q_shoe)
+        c.changeDynamics(self.shoe, -1, lateralFriction=sh.friction)
+        la, co = s.lace, s.connector
+        self.connector = c.createMultiBody(
+            0, c.createCollisionShape(pb.GEOM_CYLINDER, radius=co.radius, height=2 * la.anchor_y),
+            c.createVisualShape(pb.GEOM_CYLINDER, radius=co.radius, length=2 * la.anchor_y,
+                                rgbaColor=[0.6, 0.6, 0.6, 1]),
+            basePosition=[0, 0, la.anchor_z], baseOrientation=_rot_x(math.pi / 2))
+        c.changeDynamics(self.connector, -1, lateralFriction=co.friction)
+        self.laces = [self._build_lace(side, color) for side, color in zip(SIDES, LACE_COLORS)]
+        g = s.gripper
+        self.grippers = [_Gripper(self, g.left_position, g.left_rpy, [0.9, 0.75, 0.2, 1]),
+                         _Gripper(self, g.right_position, g.right_rpy, [0.2, 0.75, 0.4, 1])]
+        n = len(la.link_lengths)
+        self._real_links = [-1] + [2 * i - 1 for i in range(1, n)]
+        self._lace_joints = list(range(2 * (n - 1)))
+        self._bodies = {"grippers": [gr.body for gr in self.grippers], "laces": self.laces}
+
+    def _build_lace(self, side, color):
+        c, la = self.client, self.scene.lace
+        L, r = la.link_lengths, la.radius
+        def shapes(length):
+            col = c.createCollisionShape(pb.GEOM_CAPSULE, radius=r, height=length,
+                                         collisionFramePosition=[0, 0, 0.5 * length])
+            vis = c.createVisualShape(pb.GEOM_CAPSULE, radius=r, length=length,
+                                      visualFramePosition=[0, 0, 0.5 * length], rgbaColor=color)
+            return col, vis
+        masses, cols, viss, pos, parents, types, axes, inertial = [], [], [], [], [], [], [], []
+        for i in range(1, len(L)):
+            # dummy link: the first revolute (about local x), no shape, tiny mass
+            masses.append(1e-4); cols.append(-1); viss.append(-1)
+            pos.append([0, 0, L[i - 1]]); parents.append(0 if i == 1 else 2 * i - 2)
+            types.append(pb.JOINT_REVOLUTE); axes.append([1, 0, 0]); inertial.append([0, 0, 0])
+            # the link itself: the second revolute (about local y)
+            col, vis = shapes(L[i])
+            masses.append(la.link_mass); cols.append(col); viss.append(vis)
+            pos.append([0, 0, 0]); parents.append(2 * i - 1)
+            types.append(pb.JOINT_REVOLUTE); axes.append([0, 1, 0]); inertial.append([0, 0, 0.5 * L[i]])
+        col0, vis0 = shapes(L[0])
+        m = len(masses)
+        body = c.createMultiBody(
+            baseMass=0, baseCollisionShapeIndex=col0, baseVisualShapeIndex=vis0,
+            basePosition=[0, side * la.anchor_y, la.anchor_z], baseOrientation=_rot_x(-side * math.pi / 2),
+            linkMasses=masses, linkCollisionShapeIndices=cols, linkVisualShapeIndices=viss,
+            linkPositions=pos, linkOrientations=[[0, 0, 0, 1]] * m,
+            linkInertialFramePositions=inertial, linkInertialFrameOrientations=[[0, 0, 0, 1]] * m,
+            linkParentIndices=parents, linkJointTypes=types, linkJointAxis=axes,
+            flags=pb.URDF_USE_SELF_COLLISION)
+        real = [-1] + [2 * i - 1 for i in range(1, len(L))]
+        for a, b in zip(real[:-1], real[1:]):
+            c.setCollisionFilterPair(body, body, a, b, 0)
+        c.setJointMotorControlArray(body, list(range(m)), pb.VELOCITY_CONTROL, forces=[0.0] * m)
+        for j in range(-1, m):
+            c.changeDynamics(body, j, lateralFriction=la.friction, linearDamping=0.0, angularDamping=0.0,
+                             jointDamping=la.joint_damping)
+        for j in range(m) if la.joint_limit < math.pi else ():
+            c.changeDynamics(body, j, jointLowerLimit=-la.joint_limit, jointUpperLimit=la.joint_limit)
+        return body
+
+    # --- ShoeSystem ----------------------------------------------------------------
+    @property
+    def info(self) -> SystemInfo:
+        return SystemInfo("pybullet", pb.getAPIVersion().__str__(), self.dt)
+
+    def reset(self, ic: InitialCondition | None = None) -> Observation:
+        c, la = self.client, self.scene.lace
+        c.restoreState(self._world_state)
+        ic = InitialCondition.nominal() if ic is None else ic
+        if not isinstance(ic, InitialCondition):
+            raise TypeError(f"ic = {ic!r}: expected an InitialCondition or None")
+        for side, body, off in zip(SIDES, self.laces, ic.offsets):
+            anchor = np.array([0.0, side * la.anchor_y, la.anchor_z]) + off[:3]
+            q = pb.multiplyTransforms([0, 0, 0], pb.getQuaternionFromEuler(off[3:].tolist()),
+                                      [0, 0, 0], _rot_x(-side * math.pi / 2))[1]
+            c.resetBasePositionAndOrientation(body, anchor.tolist(), q)
+            R = np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
+            for j, a in enumerate(hanging_angles(R, len(la.link_lengths))):
+                c.resetJointState(body, j, a, 0.0)
+        for gr in self.grippers:
+            pos, w = gr.start
+            c.resetBasePositionAndOrientation(gr.body, pos, gr.quat)
+            c.resetBaseVelocity(gr.body, [0, 0, 0], [0, 0, 0])
+            for j in (0, 1):
+                c.resetJointState(gr.body, j, 0.5 * w, 0.0)
+            gr.pid.reset()
+            gr.setpoint = SetpointGenerator(self.scene.controller, pos, w)
+        self._time = 0.0
+        if self.scene.sim.settle_time > 0:
+            self._run(self.scene.sim.settle_time, stop_when_settled=False)
+        self._time = 0.0
+        return self.observe()
+
+    def move(self, move: Move, callback=None) -> MoveResult:
+        if not isinstance(move, Move):
+            move = Move(move)
+        wall = time.perf_counter()
+        maxw = self.scene.gripper.max_width
+        for gr, d in zip(self.grippers, move.array):
+            goal = gr.setpoint.goal
+            gr.setpoint.set_goal([goal[k] + d[k] for k in range(3)],
+                                 min(maxw, max(0.0, goal[3] + d[3])))
+        res = self._run(self.scene.controller.move_time_limit, stop_when_settled=True, callback=callback)
+        res.wall_time = time.perf_counter() - wall
+        return res
+
+    def _run(self, duration, stop_when_settled, callback=None):
+        """Step the physics with the controllers for up to `duration` sim seconds."""
+        c, cfg = self.client, self.scene.controller
+        per_update = max(1, int(round(cfg.update_period / self.dt)))
+        n_steps = int(round(duration / self.dt))
+        bodies = [gr.body for gr in self.grippers]
+        vmax2 = self.scene.sim.max_speed ** 2
+        settle2 = cfg.settle_speed ** 2
+        max_contacts, t0 = 0, self._time
+        for step in range(n_steps):
+            if step % per_update == 0:
+                for gr in self.grippers:
+                    gr.setpoint.update()
+                    half = 0.5 * gr.setpoint.current[3]
+                    c.setJointMotorControlArray(gr.body, [0, 1], pb.POSITION_CONTROL,
+                                                targetPositions=[half, half],
+                                                forces=[cfg.finger_force_limit] * 2)
+                if callback is not None:
+                    callback(self)
+                if step:
+                    max_contacts = max(max_contacts, len(c.getContactPoints()))
+                    reason = self._divergence()
+                    if reason:
+                        return MoveResult(False, True, reason, self._time - t0, max_contacts)
+                    if stop_when_settled and all(gr.setpoint.reached for gr in self.grippers):
+                        vels = [c.getBaseVelocity(b)[0] for b in bodies]
+                        if all(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] < settle2 for v in vels):
+                            return MoveResult(True, False, "settled", self._time - t0, max_contacts)
+            for gr in self.grippers:
+                pos, quat = c.getBasePositionAndOrientation(gr.body)
+                vel, omega = c.getBaseVelocity(gr.body)
+                sp = gr.setpoint.current
+                force, torque = gr.pid(pos, quat, vel, omega, sp[:3], gr.quat)
+                c.applyExternalForce(gr.body, -1, force, pos, pb.WORLD_FRAME)
+                c.applyExternalTorque(gr.body, -1, torque, pb.WORLD_FRAME)
+            c.stepSimulation()
+            self._time += self.dt
+        reason = self._divergence()
+        if reason:
+            return MoveResult(False, True, reason, self._time - t0, max_contacts)
+        return MoveResult(False, False, "time limit: grippers still moving", self._time - t0, max_contacts)
+
+    def _divergence(self) -> str:
+        c = self.client
+        vmax = self.scene.sim.max_speed
+        for name, b in (("left gripper", self.grippers[0].body), ("right gripper", self.grippers[1].body)):
+            v = np.asarray(c.getBaseVelocity(b)[0])
+            if not np.all(np.isfinite(v)) or np.linalg.norm(v) > vmax:
+                return f"{name} diverged: speed {np.linalg.norm(v):.3g} m/s"
+        for name, b in zip(("left lace", "right lace"), self.laces):
+            states = c.getLinkStates(b, self._real_links[1:], computeLinkVelocity=1)
+            v = np.array([s[6] for s in states])
+            speed = np.linalg.norm(v, axis=1).max()
+            if not np.isfinite(speed) or speed > vmax:
+                return f"{name} diverged: link speed {speed:.3g} m/s"
+        return self.lace_defect()
+
+    def lace_links(self, lace):
+        c = self.client
+        body = self.laces[0 if lace == "left" else 1]
+        base = c.getBasePositionAndOrientation(body)
+        states = c.getLinkStates(body, self._real_links[1:])
+        pos = [base[0]] + [s[4] for s in states]
+        quats = [base[1]] + [s[5] for s in states]
+        rots = np.array([c.getMatrixFromQuaternion(q) for q in quats]).reshape(-1, 3, 3)
+        return np.array(pos), rots
+
+    def gripper_state(self):
+        c = self.client
+        pos, rot, widths, targets = [], [], [], []
+        for gr in self.grippers:
+            p, q = c.getBasePositionAndOrientation(gr.body)
+            pos.append(p)
+            rot.append(np.array(c.getMatrixFromQuaternion(q)).reshape(3, 3))
+            js = c.getJointStates(gr.body, [0, 1])
+            widths.append(js[0][0] + js[1][0])
+            targets.append(gr.setpoint.goal)
+        return np.array(pos), np.array(rot), np.array(widths), np.array(targets)
+
+    def contacts(self) -> int:
+        return len(self.client.getContactPoints())
+
+    def gripper_lace_contacts(self):
+        c = self.client
+        return np.array([[len(c.getContactPoints(gr.body, lace)) > 0 for lace in self.laces]
+                         for gr in self.grippers])
+
+    def sim_time(self) -> float:
+        return self._time
+
+    def save_state(self):
+        return (self.client.saveState(), self._time,
+                [(gr.setpoint.state(), list(gr.pid.integral)) for gr in self.grippers])
+
+    def restore_state(self, state) -> None:
+        sid, t, ctrl = state
+        self.client.restoreState(sid)
+        self._time = t
+        for gr, (sp, integral) in zip(self.grippers, ctrl):
+            gr.setpoint.set_state(sp)
+            gr.pid.integral = list(integral)
+
+    def render(self, width=640, height=480, camera=None) -> np.ndarray:
+        cam = {"target": [0.0, 0.0, 0.2], "distance": 1.45, "yaw": 60.0, "pitch": -15.0}
+        cam.update(camera or {})
+        view = self.client.computeViewMatrixFromYawPitchRoll(cam["target"], cam["distance"], cam["yaw"],
+                                                             cam["pitch"], 0.0, 2)
+        proj = self.client.computeProjectionMatrixFOV(50.0, width / height, 0.05, 10.0)
+        img = self.client.getCameraImage(width, height, view, proj, renderer=pb.ER_TINY_RENDERER,
+                                         lightDirection=[1.0, 0.5, 2.0], shadow=0)
+        return np.asarray(img[2], dtype=np.uint8).reshape(height, width, 4)[:, :, :3]
+
+    def close(self) -> None:
+        if self.client is not None:
+            try:
+                self.client.disconnect()
+            except pb.error:
+                pass
+            self.client = None

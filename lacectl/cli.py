@@ -1,0 +1,113 @@
+"""The lacectl command line: `lacectl demo`, ..."""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from . import make_system
+from .backends import UnknownBackendError, available_backends
+from .conditions import InitialCondition, load_condition_set
+from .demonstration import STAGE_NAMES, Demonstration
+from .rollout import rollout
+from .scene import ConfigError, SceneConfig
+
+
+def _stage(text):
+    if text == "all":
+        return text
+    if text.isdigit() and int(text) in STAGE_NAMES:
+        return int(text)
+    raise argparse.ArgumentTypeError(f"stage {text!r}: expected one of {sorted(STAGE_NAMES)} or 'all'")
+
+
+def cmd_demo(args) -> int:
+    scene = SceneConfig.from_yaml(args.scene) if args.scene else SceneConfig()
+    demo = Demonstration.load(args.demonstration or f"{args.backend}-open-loop")
+    if args.condition is None:
+        ic = InitialCondition.nominal()
+    else:
+        conds = load_condition_set(args.conditions)
+        if not 0 <= args.condition < len(conds):
+            raise ValueError(f"--condition {args.condition}: the {args.conditions} set has "
+                             f"conditions 0 to {len(conds) - 1}")
+        ic = conds[args.condition]
+    t0 = time.perf_counter()
+    system = make_system(args.backend, scene)
+    print(f"built the {args.backend} shoe in {time.perf_counter() - t0:.2f} s; "
+          f"demonstration {demo.name!r}, initial condition {ic.label!r}")
+    recorder = None
+    if args.render:
+        from .frames import FrameRecorder
+        recorder = FrameRecorder(args.render, every=args.frame_every)
+    ends = demo.stage_ends(args.stage)
+    policy = demo.policy(args.stage)
+
+    class Narrated:
+        def reset(self, obs):
+            policy.reset(obs)
+
+        def act(self, obs, t):
+            move = policy.act(obs, t)
+            if t:
+                _print_move_result(t - 1, obs, system)
+            print(f"move {t:2d} [stage {demo.stages[t]}] {move.name}: "
+                  f"left {_fmt(move.array[0])} right {_fmt(move.array[1])}", flush=True)
+            return move
+
+    traj = rollout(system, Narrated(), ic, stage_ends=ends, callback=recorder)
+    if traj.moves:
+        _print_move_result(len(traj.moves) - 1, traj.observations[-1], system, traj)
+    wall = time.perf_counter() - t0
+    sim = sum(traj.sim_time)
+    for stage, ok in traj.success.items():
+        print(f"stage {stage} ({STAGE_NAMES[stage]}): {'SUCCESS' if ok else 'failed'}")
+    if traj.failure:
+        print(f"failure: {traj.failure}")
+    print(f"{len(traj.moves)} moves, {sim:.1f} s simulated in {wall:.1f} s wall "
+          f"({sim / max(wall, 1e-9):.1f}x real time)")
+    if recorder is not None:
+        recorder.capture(system)
+        gif = recorder.write_gif()
+        print(f"wrote {len(recorder.paths)} frames and {gif}")
+    system.close()
+    return 0 if traj.succeeded else 1
+
+
+def _fmt(a):
+    return "(" + ", ".join(f"{v:+.3f}" for v in a) + ")"
+
+
+def _print_move_result(t, obs, system, traj=None):
+    p = obs.gripper_positions
+    print(f"         -> t = {obs.time:5.2f} s, grippers at {_fmt(p[0])} {_fmt(p[1])}, "
+          f"{obs.contacts} contacts", flush=True)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="lacectl", description="Robotic shoe tying: simulate, evaluate, optimize.")
+    sub = ap.add_subparsers(dest="command", required=True)
+    d = sub.add_parser("demo", help="run the human demonstration and print each move")
+    d.add_argument("--backend", default="pybullet", help=f"physics backend ({', '.join(available_backends())})")
+    d.add_argument("--stage", type=_stage, default="all", help="1 (lift both laces) or all")
+    d.add_argument("--condition", type=int, default=None, help="index into the condition set (default: nominal)")
+    d.add_argument("--conditions", default="benchmark", help="condition set: benchmark, heldout or a YAML file")
+    d.add_argument("--demonstration", default=None, help="built-in name or YAML file")
+    d.add_argument("--scene", default=None, help="scene YAML file (default: built-in defaults)")
+    d.add_argument("--render", default=None, metavar="DIR", help="write PNG frames and demo.gif into DIR")
+    d.add_argument("--frame-every", type=float, default=0.2, help="sim seconds between frames")
+    d.set_defaults(func=cmd_demo)
+    return ap
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (ConfigError, UnknownBackendError, FileNotFoundError, ValueError) as e:
+        print(f"lacectl: error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

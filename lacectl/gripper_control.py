@@ -1,0 +1,89 @@
+"""The thesis's gripper control (section 2.2), engine-independent.
+
+A velocity-limited setpoint generator moves an intermediate target toward the
+commanded pose in a straight line (max speed on the leading axis, updated every
+`update_period`), and a spatial-force PID drives the gripper body to it.
+Plain floats: it runs every physics step, where numpy's call overhead shows.
+"""
+from __future__ import annotations
+
+import math
+
+
+class SetpointGenerator:
+    """Intermediate target for one gripper: position (3) and width, rate limited."""
+
+    def __init__(self, cfg, position, width):
+        self.step = cfg.max_speed * cfg.update_period
+        self.width_step = cfg.max_width_step
+        self.current = [float(v) for v in position] + [float(width)]
+        self.goal = list(self.current)
+
+    def set_goal(self, position, width):
+        self.goal = [float(v) for v in position] + [float(width)]
+
+    def update(self) -> None:
+        d = [g - c for g, c in zip(self.goal[:3], self.current[:3])]
+        lead = max(abs(v) for v in d)
+        scale = 1.0 if lead <= self.step else self.step / lead
+        for k in range(3):
+            self.current[k] += d[k] * scale
+        dw = self.goal[3] - self.current[3]
+        self.current[3] += max(-self.width_step, min(self.width_step, dw))
+
+    @property
+    def reached(self) -> bool:
+        return self.current == self.goal
+
+    def state(self):
+        return (list(self.current), list(self.goal))
+
+    def set_state(self, state):
+        self.current, self.goal = list(state[0]), list(state[1])
+
+
+def _clip_norm(v, limit):
+    n = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    return v if n <= limit else [x * limit / n for x in v]
+
+
+def quat_error(q, q_ref):
+    """Rotation vector taking orientation q to q_ref (quaternions x, y, z, w), world frame."""
+    x1, y1, z1, w1 = q_ref
+    x2, y2, z2, w2 = -q[0], -q[1], -q[2], q[3]   # conjugate of q
+    # q_err = q_ref * conj(q)
+    w = w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2
+    x = w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2
+    y = w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2
+    z = w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2
+    if w < 0:
+        w, x, y, z = -w, -x, -y, -z
+    s = math.sqrt(x * x + y * y + z * z)
+    if s < 1e-12:
+        return [2 * x, 2 * y, 2 * z]
+    angle = 2 * math.atan2(s, w)
+    return [angle * x / s, angle * y / s, angle * z / s]
+
+
+class SpatialPID:
+    """Force/torque PID on a floating body toward a target pose, with force limits."""
+
+    def __init__(self, cfg, dt: float, weight: float = 0.0):
+        self.cfg, self.dt = cfg, dt
+        self.weight = weight if cfg.gravity_compensation else 0.0  # N to hold up
+        self.integral = [0.0] * 6
+
+    def reset(self):
+        self.integral = [0.0] * 6
+
+    def __call__(self, pos, quat, vel, omega, target_pos, target_quat):
+        c, dt, it = self.cfg, self.dt, self.integral
+        e = [t - p for t, p in zip(target_pos, pos)]
+        r = quat_error(quat, target_quat)
+        for k in range(3):
+            it[k] += e[k] * dt
+            it[3 + k] += r[k] * dt
+        force = [c.kp * e[k] + c.ki * it[k] - c.kd * vel[k] for k in range(3)]
+        force[2] += self.weight
+        torque = [c.kp_rot * r[k] + c.ki_rot * it[3 + k] - c.kd_rot * omega[k] for k in range(3)]
+        return _clip_norm(force, c.force_limit), _clip_norm(torque, c.torque_limit)

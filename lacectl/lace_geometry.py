@@ -1,0 +1,57 @@
+"""Lace keypoints and frames from link poses, the same for every backend.
+
+Arc length is nominal: along a lace it is exact (links are rigid and do not
+stretch); across the connector between the two anchors the nominal length
+2 * anchor_y is spread evenly over the actual segment, so the 55 keypoints sit
+at fixed arc lengths even when an initial condition moves the anchors.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+N_KEYPOINTS = 55
+KEYPOINT_SPACING = 0.05
+
+
+class LaceGeometry:
+    def __init__(self, lace_config):
+        self.lengths = np.asarray(lace_config.link_lengths, dtype=float)
+        self.cum = np.concatenate([[0.0], np.cumsum(self.lengths)])
+        self.lace_length = float(self.cum[-1])
+        self.connector_length = 2.0 * lace_config.anchor_y
+        self.total_length = 2 * self.lace_length + self.connector_length
+        span = (N_KEYPOINTS - 1) * KEYPOINT_SPACING
+        if span > self.total_length:
+            raise ValueError(f"lace too short for {N_KEYPOINTS} keypoints at {KEYPOINT_SPACING} m: "
+                             f"total length {self.total_length:.3f} m < {span:.3f} m")
+        start = 0.5 * (self.total_length - span)
+        # whole-lace arc length of each keypoint, measured from the left tip
+        self.keypoint_u = start + KEYPOINT_SPACING * np.arange(N_KEYPOINTS)
+
+    def points_at(self, starts: np.ndarray, rots: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """Points at arc lengths s (from the anchor) along one lace."""
+        s = np.clip(np.asarray(s, dtype=float), 0.0, self.lace_length)
+        i = np.clip(np.searchsorted(self.cum, s, side="right") - 1, 0, len(self.lengths) - 1)
+        return starts[i] + (s - self.cum[i])[:, None] * rots[i][:, :, 2]
+
+    def keypoints(self, l_starts, l_rots, r_starts, r_rots) -> np.ndarray:
+        u = self.keypoint_u
+        L, c = self.lace_length, self.connector_length
+        out = np.empty((len(u), 3))
+        left, right = u < L, u > L + c
+        mid = ~(left | right)
+        out[left] = self.points_at(l_starts, l_rots, L - u[left])
+        out[right] = self.points_at(r_starts, r_rots, u[right] - L - c)
+        f = ((u[mid] - L) / c)[:, None]
+        out[mid] = (1 - f) * l_starts[0] + f * r_starts[0]
+        return out
+
+    def frame_at(self, starts, rots, s: float):
+        if not np.isfinite(s) or not 0.0 <= s <= self.lace_length:
+            raise ValueError(f"s = {s!r}: must lie in [0, {self.lace_length:.3f}] m along the lace")
+        i = int(min(np.searchsorted(self.cum, s, side="right") - 1, len(self.lengths) - 1))
+        return starts[i] + (s - self.cum[i]) * rots[i][:, 2], rots[i].copy()
+
+    def max_gap(self, starts, rots) -> float:
+        ends = starts[:-1] + self.lengths[:-1, None] * rots[:-1, :, 2]
+        return float(np.max(np.linalg.norm(ends - starts[1:], axis=1))) if len(starts) > 1 else 0.0

@@ -1,0 +1,76 @@
+"""Moves (motion primitives) and the open-loop policy that replays them.
+
+A Move is, per arm (left, right), a displacement (dx, dy, dz) of the gripper's
+commanded position and a change dw of its width, all in metres (thesis 3.2).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+ARMS = ("left", "right")
+MAX_DISPLACEMENT = 0.5  # m per axis and move: larger is surely a typo
+MAX_WIDTH_CHANGE = 0.2  # m per move
+
+
+class MoveError(ValueError):
+    """A move has the wrong shape, a non-finite entry or an out-of-range value."""
+
+
+@dataclass(frozen=True)
+class Move:
+    """Per arm (dx, dy, dz, dw): `array` has shape (2, 4), rows left and right."""
+    array: np.ndarray
+    name: str = ""
+
+    def __post_init__(self):
+        a = np.asarray(self.array, dtype=float)
+        if a.shape == (8,):
+            a = a.reshape(2, 4)
+        if a.shape != (2, 4):
+            raise MoveError(f"move {self.name!r}: expected shape (2, 4) or (8,), got {np.shape(self.array)}")
+        if not np.all(np.isfinite(a)):
+            raise MoveError(f"move {self.name!r}: non-finite entries {a.tolist()}")
+        bad = np.abs(a[:, :3]) > MAX_DISPLACEMENT
+        if bad.any():
+            arm, axis = np.argwhere(bad)[0]
+            raise MoveError(f"move {self.name!r}: {ARMS[arm]} d{'xyz'[axis]} = {a[arm, axis]} "
+                            f"exceeds +-{MAX_DISPLACEMENT} m")
+        bad = np.abs(a[:, 3]) > MAX_WIDTH_CHANGE
+        if bad.any():
+            arm = int(np.argmax(bad))
+            raise MoveError(f"move {self.name!r}: {ARMS[arm]} dw = {a[arm, 3]} exceeds +-{MAX_WIDTH_CHANGE} m")
+        a.setflags(write=False)
+        object.__setattr__(self, "array", a)
+
+    @classmethod
+    def from_arms(cls, left: Sequence[float], right: Sequence[float], name: str = "") -> "Move":
+        return cls(np.array([list(left), list(right)], dtype=float), name)
+
+    @property
+    def vector(self) -> np.ndarray:
+        return self.array.reshape(8).copy()
+
+    def __eq__(self, other):
+        return isinstance(other, Move) and np.array_equal(self.array, other.array)
+
+    def __hash__(self):
+        return hash(self.array.tobytes())
+
+
+class OpenLoopPolicy:
+    """Replays a fixed sequence of moves, whatever the laces do."""
+
+    def __init__(self, moves: Sequence[Move]):
+        self.moves = list(moves)
+
+    def reset(self, observation) -> None:
+        pass
+
+    def act(self, observation, t: int) -> Move:
+        return self.moves[t]
+
+    def __len__(self):
+        return len(self.moves)

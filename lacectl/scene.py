@@ -1,0 +1,240 @@
+"""Scene parameters as typed dataclasses, with YAML in and out and validation.
+
+Defaults follow the thesis's original Drake simulator (see
+docs/scene-model.md for each deviation and why). Every field carries its valid
+range in its metadata; `validate` walks the tree and names the bad field.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+
+class ConfigError(ValueError):
+    """A scene (or other config) value is missing, malformed or out of range."""
+
+
+def _num(default, lo=None, hi=None, lo_open=False, doc=""):
+    return field(default=default, metadata={"lo": lo, "hi": hi, "lo_open": lo_open, "doc": doc})
+
+
+def _vec(default, n, lo=None, hi=None, lo_open=False, doc=""):
+    return field(default_factory=lambda: tuple(default),
+                 metadata={"n": n, "lo": lo, "hi": hi, "lo_open": lo_open, "doc": doc})
+
+
+@dataclass
+class ShoeConfig:
+    """The shoe: a cylinder along world x, welded to the world."""
+    radius: float = _num(0.09, 0, lo_open=True)
+    length: float = _num(0.5, 0, lo_open=True)
+    center: tuple = _vec((0.0, 0.0, 0.5), 3)
+    friction: float = _num(0.3, 0)
+
+
+@dataclass
+class LaceConfig:
+    """Each lace: a chain of capsules joined by two revolute joints (no twist, no stretch).
+
+    The first link is welded to the shoe top and runs horizontally outwards from
+    the anchor at (0, +-anchor_y, anchor_z); the rest hang from it.
+    """
+    link_lengths: tuple = _vec([0.05] * 12 + [0.10] * 7, None, 0, lo_open=True)
+    radius: float = _num(0.01, 0, lo_open=True)
+    link_mass: float = _num(0.02, 0, lo_open=True)
+    joint_damping: float = _num(0.001, 0)
+    joint_limit: float = _num(1.0, 0, math.pi, lo_open=True, doc="rad, symmetric")
+    friction: float = _num(0.5, 0)
+    anchor_y: float = _num(0.06, 0)
+    anchor_z: float = _num(0.6)
+
+    @property
+    def length(self) -> float:
+        return float(sum(self.link_lengths))
+
+
+@dataclass
+class ConnectorConfig:
+    """The thin cylinder along y joining the two anchors, so the laces read as one."""
+    radius: float = _num(0.01, 0, lo_open=True)
+    friction: float = _num(0.0, 0)
+
+
+@dataclass
+class GripperConfig:
+    """A floating parallel-jaw gripper shaped like a Schunk WSG-50.
+
+    Body frame: fingers slide along body x, point along body +y; z is the
+    body's thickness. `width` is the gap between the fingers' inner faces;
+    each finger carries an inward block over its last `block_size[1]` metres.
+    """
+    body_size: tuple = _vec((0.146, 0.0725, 0.0495), 3, 0, lo_open=True)
+    body_mass: float = _num(1.0, 0, lo_open=True)
+    finger_size: tuple = _vec((0.016, 0.075, 0.02), 3, 0, lo_open=True)
+    finger_mass: float = _num(0.05, 0, lo_open=True)
+    block_size: tuple = _vec((0.016, 0.02, 0.02), 3, 0, lo_open=True)
+    block_inset: float = _num(0.008, 0, doc="how far each block reaches inward")
+    max_width: float = _num(0.11, 0, lo_open=True, doc="2 x 0.055 m finger travel")
+    friction: float = _num(1.0, 0)
+    left_position: tuple = _vec((0.0, -0.29, 0.5), 3)
+    left_rpy: tuple = _vec((0.14, 0.0, 0.0), 3)
+    right_position: tuple = _vec((0.0, 0.29, 0.5), 3)
+    right_rpy: tuple = _vec((3.0, 0.0, 0.0), 3)
+    start_width: float = _num(0.01, 0)
+
+
+@dataclass
+class ControllerConfig:
+    """Velocity-limited setpoint controller over a spatial-force PID (thesis 2.2)."""
+    max_speed: float = _num(0.06, 0, lo_open=True, doc="m/s on the leading axis")
+    update_period: float = _num(0.005, 0, lo_open=True, doc="s between setpoint updates")
+    max_width_step: float = _num(0.001, 0, lo_open=True, doc="m per setpoint update")
+    kp: float = _num(10000.0, 0, doc="N/m")
+    ki: float = _num(1.0, 0, doc="N/(m s)")
+    kd: float = _num(200.0, 0, doc="N s/m")
+    kp_rot: float = _num(100.0, 0, doc="N m/rad")
+    ki_rot: float = _num(0.1, 0)
+    kd_rot: float = _num(1.0, 0, doc="N m s/rad")
+    force_limit: float = _num(10000.0, 0, lo_open=True)
+    torque_limit: float = _num(100.0, 0, lo_open=True)
+    gravity_compensation: bool = True
+    finger_kp: float = _num(4000.0, 0)
+    finger_kd: float = _num(5.0, 0)
+    finger_force_limit: float = _num(40.0, 0, lo_open=True)
+    settle_speed: float = _num(0.02, 0, lo_open=True, doc="m/s: a move ends below this")
+    move_time_limit: float = _num(8.0, 0, lo_open=True, doc="s of sim time per move")
+
+
+@dataclass
+class SimConfig:
+    timestep: float = _num(0.001, 0, 0.01, lo_open=True, doc="s")
+    solver_iterations: int = _num(50, 1, 10000)
+    gravity: float = _num(-9.81)
+    settle_time: float = _num(0.5, 0, doc="s the laces settle after an initial condition")
+    max_speed: float = _num(20.0, 0, lo_open=True, doc="m/s above which a body has diverged")
+    max_link_gap: float = _num(0.01, 0, lo_open=True, doc="m: lace links further apart are torn")
+
+
+@dataclass
+class SceneConfig:
+    """Everything that defines a shoe scene. `backend` holds per-engine extras."""
+    shoe: ShoeConfig = field(default_factory=ShoeConfig)
+    lace: LaceConfig = field(default_factory=LaceConfig)
+    connector: ConnectorConfig = field(default_factory=ConnectorConfig)
+    gripper: GripperConfig = field(default_factory=GripperConfig)
+    controller: ControllerConfig = field(default_factory=ControllerConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+    backend: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        validate(self)
+
+    # --- YAML -----------------------------------------------------------------
+    def to_dict(self) -> dict:
+        def conv(v):
+            if isinstance(v, tuple):
+                return [float(x) for x in v]
+            return v
+        out = {}
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            out[f.name] = ({g.name: conv(getattr(v, g.name)) for g in dataclasses.fields(v)}
+                           if dataclasses.is_dataclass(v) else dict(v))
+        return out
+
+    @classmethod
+    def from_dict(cls, data: dict | None) -> "SceneConfig":
+        data = {} if data is None else data
+        if not isinstance(data, dict):
+            raise ConfigError(f"scene: expected a mapping, got {type(data).__name__}")
+        hints = typing.get_type_hints(cls)
+        kwargs = {}
+        for key, value in data.items():
+            if key not in hints:
+                raise ConfigError(f"scene: unknown section {key!r}; known: {sorted(hints)}")
+            sub = hints[key]
+            if key == "backend":
+                if not isinstance(value, dict):
+                    raise ConfigError(f"scene.backend: expected a mapping, got {value!r}")
+                kwargs[key] = value
+                continue
+            if not isinstance(value, dict):
+                raise ConfigError(f"scene.{key}: expected a mapping, got {value!r}")
+            names = {f.name for f in dataclasses.fields(sub)}
+            for k in value:
+                if k not in names:
+                    raise ConfigError(f"scene.{key}: unknown field {k!r}; known: {sorted(names)}")
+            conv = {k: tuple(v) if isinstance(v, list) else v for k, v in value.items()}
+            kwargs[key] = sub(**conv)
+        return cls(**kwargs)
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> "SceneConfig":
+        try:
+            data = yaml.safe_load(Path(path).read_text())
+        except yaml.YAMLError as e:
+            raise ConfigError(f"{path}: malformed YAML: {e}") from e
+        return cls.from_dict(data)
+
+    def to_yaml(self, path: str | Path | None = None) -> str:
+        text = yaml.safe_dump(self.to_dict(), sort_keys=False)
+        if path is not None:
+            Path(path).write_text(text)
+        return text
+
+
+def _check(name: str, value, meta: dict, kind):
+    if kind is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{name} = {value!r}: expected true or false")
+        return
+    if kind is tuple:
+        if not isinstance(value, (tuple, list)):
+            raise ConfigError(f"{name} = {value!r}: expected a list of numbers")
+        n = meta.get("n")
+        if n is not None and len(value) != n:
+            raise ConfigError(f"{name} = {list(value)!r}: expected {n} numbers, got {len(value)}")
+        if len(value) == 0:
+            raise ConfigError(f"{name} = []: expected at least one number")
+        for i, v in enumerate(value):
+            _check(f"{name}[{i}]", v, meta, float)
+        return
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{name} = {value!r}: expected a number")
+    if kind is int and not float(value).is_integer():
+        raise ConfigError(f"{name} = {value!r}: expected an integer")
+    if not math.isfinite(value):
+        raise ConfigError(f"{name} = {value!r}: must be finite")
+    lo, hi = meta.get("lo"), meta.get("hi")
+    if lo is not None and (value < lo or (meta.get("lo_open") and value == lo)):
+        op = ">" if meta.get("lo_open") else ">="
+        raise ConfigError(f"{name} = {value!r}: must be {op} {lo}")
+    if hi is not None and value > hi:
+        raise ConfigError(f"{name} = {value!r}: must be <= {hi}")
+
+
+def validate(scene: SceneConfig) -> None:
+    """Raise ConfigError naming the first field whose value is invalid."""
+    for section in dataclasses.fields(scene):
+        sub = getattr(scene, section.name)
+        if section.name == "backend":
+            if not isinstance(sub, dict):
+                raise ConfigError(f"scene.backend = {sub!r}: expected a mapping")
+            continue
+        if not dataclasses.is_dataclass(sub):
+            raise ConfigError(f"scene.{section.name} = {sub!r}: expected a mapping")
+        hints = typing.get_type_hints(type(sub))
+        for f in dataclasses.fields(sub):
+            kind = hints[f.name]
+            _check(f"scene.{section.name}.{f.name}", getattr(sub, f.name), f.metadata, kind)
+    g = scene.gripper
+    if g.start_width > g.max_width:
+        raise ConfigError(f"scene.gripper.start_width = {g.start_width}: must be <= max_width {g.max_width}")
+    if scene.controller.update_period < scene.sim.timestep:
+        raise ConfigError(f"scene.controller.update_period = {scene.controller.update_period}: "
+                          f"must be >= sim.timestep {scene.sim.timestep}")

@@ -1,0 +1,96 @@
+"""Success checks: stage 1 (both laces lifted) geometrically, the full tie topologically.
+
+Stage 1 (thesis Fig. 4-4): each lace is held up by its own gripper, i.e. the
+lace touches that gripper and the lace keypoint nearest the gripper is above
+the shoe top. The tie: crossings between the two laces' keypoint curves in a
+projection, with over/under and sign (a Gauss code), and whether the laces
+wrap each other (net signed crossings of at least one full twist).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .lace_geometry import N_KEYPOINTS
+
+MID = N_KEYPOINTS // 2  # keypoint 27 is the middle of the connector
+
+
+def lace_halves(keypoints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Left lace (tip to shoe) and right lace (shoe to tip) as keypoint curves."""
+    return keypoints[:MID + 1], keypoints[MID:]
+
+
+def stage1_success(obs, gripper_lace_contacts: np.ndarray, shoe_top: float) -> tuple[bool, str]:
+    """Both laces lifted, each by its own gripper. Returns (success, why not)."""
+    halves = lace_halves(obs.keypoints)
+    for arm, (name, curve) in enumerate(zip(("left", "right"), halves)):
+        if not gripper_lace_contacts[arm, arm]:
+            return False, f"{name} gripper does not touch the {name} lace"
+        d = np.linalg.norm(curve - obs.gripper_positions[arm], axis=1)
+        z = curve[int(np.argmin(d)), 2]
+        if z <= shoe_top:
+            return False, f"{name} lace near its gripper is at z = {z:.3f}, below the shoe top {shoe_top:.3f}"
+    return True, ""
+
+
+@dataclass(frozen=True)
+class Crossing:
+    """Where segment i of curve a crosses segment j of curve b in the projection."""
+    i: int
+    j: int
+    a_over: bool
+    sign: int     # +1 right-handed, -1 left-handed
+
+
+def _projection_basis(view: np.ndarray):
+    v = np.asarray(view, dtype=float)
+    v = v / np.linalg.norm(v)
+    helper = np.array([1.0, 0, 0]) if abs(v[0]) < 0.9 else np.array([0, 1.0, 0])
+    e1 = np.cross(v, helper)
+    e1 /= np.linalg.norm(e1)
+    return e1, np.cross(v, e1), v
+
+
+def crossings(a: np.ndarray, b: np.ndarray, view=(0.0, 0.0, 1.0)) -> list[Crossing]:
+    """Crossings of polyline a with polyline b seen along `view` (towards the viewer)."""
+    e1, e2, v = _projection_basis(view)
+    A2, B2 = np.c_[a @ e1, a @ e2], np.c_[b @ e1, b @ e2]
+    out = []
+    for i in range(len(a) - 1):
+        p, r = A2[i], A2[i + 1] - A2[i]
+        for j in range(len(b) - 1):
+            q, s = B2[j], B2[j + 1] - B2[j]
+            den = r[0] * s[1] - r[1] * s[0]
+            if abs(den) < 1e-12:
+                continue
+            qp = q - p
+            t = (qp[0] * s[1] - qp[1] * s[0]) / den
+            u = (qp[0] * r[1] - qp[1] * r[0]) / den
+            if 0 <= t < 1 and 0 <= u < 1:
+                ha = (a[i] + t * (a[i + 1] - a[i])) @ v
+                hb = (b[j] + u * (b[j + 1] - b[j])) @ v
+                over, under = ((a[i + 1] - a[i], b[j + 1] - b[j]) if ha > hb
+                               else (b[j + 1] - b[j], a[i + 1] - a[i]))
+                sign = int(np.sign(np.dot(np.cross(over, under), v)))
+                out.append(Crossing(i, j, bool(ha > hb), sign))
+    return out
+
+
+def gauss_code(a: np.ndarray, b: np.ndarray, view=(0.0, 0.0, 1.0)) -> str:
+    """Crossings along lace a in order: O/U (a over or under), crossing number, sign."""
+    cs = sorted(crossings(a, b, view), key=lambda c: c.i)
+    return " ".join(f"{'O' if c.a_over else 'U'}{k + 1}{'+' if c.sign > 0 else '-'}"
+                    for k, c in enumerate(cs))
+
+
+def laces_wrap(a: np.ndarray, b: np.ndarray, view=(0.0, 0.0, 1.0)) -> bool:
+    """True if the two laces twist around each other at least once (|sum of signs| >= 2)."""
+    return abs(sum(c.sign for c in crossings(a, b, view))) >= 2
+
+
+def tie_success(obs, views=((1.0, 0, 0), (0, 1.0, 0), (0, 0, 1.0))) -> bool:
+    """The full tie: the laces wrap each other seen along some axis."""
+    a, b = lace_halves(obs.keypoints)
+    return any(laces_wrap(a, b, v) for v in views)
