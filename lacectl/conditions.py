@@ -59,7 +59,7 @@ def _set_path(name: str) -> Path:
 def load_condition_set(name_or_path: str) -> list[InitialCondition]:
     """The named set ('benchmark', 'heldout') or a YAML file of the same format."""
     path = _set_path(name_or_path) if name_or_path in NAMED_SETS else Path(name_or_path)
-    if not path.exists():
+    if not path.is_file():
         raise FileNotFoundError(f"condition set {name_or_path!r}: no such set or file; "
                                 f"named sets: {NAMED_SETS}")
     data = yaml.safe_load(path.read_text())

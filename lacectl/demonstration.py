@@ -50,7 +50,7 @@ class Demonstration:
         path = Path(name_or_path)
         if not path.suffix:
             path = _named(name_or_path)
-        if not path.exists():
+        if not path.is_file():
             raise FileNotFoundError(f"demonstration {name_or_path!r}: no such file or built-in; "
                                     f"built-ins: {builtin_demonstrations()}")
         try:

@@ -1,0 +1,51 @@
+import math
+
+import pytest
+
+from lacectl import ConfigError, SceneConfig
+
+
+def test_defaults_follow_the_original():
+    s = SceneConfig()
+    assert len(s.lace.link_lengths) == 19
+    assert s.lace.length == pytest.approx(1.30)
+    assert s.lace.radius == 0.01 and s.lace.link_mass == 0.02 and s.lace.joint_damping == 0.001
+    assert s.shoe.radius == 0.09 and s.shoe.center[2] + s.shoe.radius == pytest.approx(0.59)
+
+
+def test_yaml_round_trip(tmp_path):
+    s = SceneConfig()
+    s.lace.link_lengths = (0.05,) * 30
+    s.sim.solver_iterations = 20
+    s.backend = {"pybullet": {"enableConeFriction": 1}}
+    path = tmp_path / "scene.yaml"
+    s.to_yaml(path)
+    back = SceneConfig.from_yaml(path)
+    assert back == s
+    assert back.to_yaml() == s.to_yaml()
+
+
+@pytest.mark.parametrize("data, message", [
+    ({"lace": {"radius": -0.01}}, "scene.lace.radius = -0.01: must be > 0"),
+    ({"lace": {"link_lengths": [0.05, 0.0]}}, "scene.lace.link_lengths[1] = 0.0: must be > 0"),
+    ({"lace": {"joint_limit": 4.0}}, "scene.lace.joint_limit = 4.0: must be <= 3.14"),
+    ({"shoe": {"center": [0, 0]}}, "scene.shoe.center = [0, 0]: expected 3 numbers, got 2"),
+    ({"sim": {"timestep": math.nan}}, "scene.sim.timestep = nan: must be finite"),
+    ({"sim": {"solver_iterations": 2.5}}, "scene.sim.solver_iterations = 2.5: expected an integer"),
+    ({"controller": {"kp": "high"}}, "scene.controller.kp = 'high': expected a number"),
+    ({"controller": {"gravity_compensation": 1}}, "expected true or false"),
+    ({"lace": {"radiu": 0.01}}, "scene.lace: unknown field 'radiu'"),
+    ({"laces": {}}, "scene: unknown section 'laces'"),
+    ({"gripper": {"start_width": 0.2}}, "scene.gripper.start_width = 0.2: must be <= max_width"),
+])
+def test_invalid_values_are_named(data, message):
+    with pytest.raises(ConfigError) as e:
+        SceneConfig.from_dict(data)
+    assert message in str(e.value)
+
+
+def test_malformed_yaml_is_a_config_error(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("lace: {radius: [0.01\n")
+    with pytest.raises(ConfigError, match="malformed YAML"):
+        SceneConfig.from_yaml(path)
