@@ -23,6 +23,9 @@ def _stage(text):
 
 def cmd_demo(args) -> int:
     scene = SceneConfig.from_yaml(args.scene) if args.scene else SceneConfig()
+    if args.backend not in available_backends():
+        raise UnknownBackendError(f"unknown backend {args.backend!r}; installed backends: "
+                                  f"{sorted(available_backends())}")
     demo = Demonstration.load(args.demonstration or f"{args.backend}-open-loop")
     if args.condition is None:
         ic = InitialCondition.nominal()
@@ -74,6 +77,22 @@ def cmd_demo(args) -> int:
     return 0 if traj.succeeded else 1
 
 
+def cmd_cost(args) -> int:
+    from .conditions import sample_conditions
+    from .cost import build_demonstration_cost
+    demo = Demonstration.load(args.demonstration or f"{args.backend}-open-loop")
+    system = make_system(args.backend, SceneConfig.from_yaml(args.scene) if args.scene else SceneConfig())
+    conds = [InitialCondition.nominal()] + sample_conditions(args.samples, args.seed, "cost")
+
+    def progress(done, total, ok):
+        print(f"\r{done}/{total} demonstration runs, {ok} successful", end="", flush=True)
+    cost = build_demonstration_cost(system, demo, conds, args.stage, progress)
+    cost.save(args.out)
+    print(f"\nwrote {args.out}: {cost.references.shape[0]} reference trajectories of "
+          f"{cost.horizon} observations")
+    return 0
+
+
 def _fmt(a):
     return "(" + ", ".join(f"{v:+.3f}" for v in a) + ")"
 
@@ -97,6 +116,15 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--render", default=None, metavar="DIR", help="write PNG frames and demo.gif into DIR")
     d.add_argument("--frame-every", type=float, default=0.2, help="sim seconds between frames")
     d.set_defaults(func=cmd_demo)
+    c = sub.add_parser("cost", help="build the demonstration cost (eq. 4.1) from successful demonstration runs")
+    c.add_argument("--backend", default="pybullet")
+    c.add_argument("--stage", type=_stage, default=1)
+    c.add_argument("--samples", type=int, default=30, help="sampled initial conditions to run, besides the nominal one")
+    c.add_argument("--seed", type=int, default=0)
+    c.add_argument("--demonstration", default=None)
+    c.add_argument("--scene", default=None)
+    c.add_argument("--out", default="demonstration_cost.npz")
+    c.set_defaults(func=cmd_cost)
     return ap
 
 

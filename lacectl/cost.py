@@ -56,3 +56,17 @@ class DemonstrationCost:
     def load(cls, path) -> "DemonstrationCost":
         with np.load(Path(path), allow_pickle=False) as f:
             return cls(f["references"], json.loads(str(f["meta"])))
+
+
+def build_demonstration_cost(system, demonstration, conditions, stage=1, progress=None) -> DemonstrationCost:
+    """Run `demonstration` from each condition; keep the successful runs as references."""
+    from .rollout import rollout
+    trajs = []
+    for k, ic in enumerate(conditions):
+        trajs.append(rollout(system, demonstration.policy(stage), ic,
+                             stage_ends=demonstration.stage_ends(stage)))
+        if progress:
+            progress(k + 1, len(conditions), sum(t.succeeded for t in trajs))
+    meta = {"demonstration": demonstration.name, "stage": str(stage), "backend": system.info.backend,
+            "conditions": [c.label for c in conditions]}
+    return DemonstrationCost.from_trajectories(trajs, meta)

@@ -91,3 +91,11 @@ def rollout(system, policy, ic=None, *, stage_ends: dict | None = None, n_moves:
     if cost is not None:
         traj.costs = cost.of_trajectory(traj)
     return traj
+
+
+def run_demonstration(system, demonstration="", ic=None, stage="all", callback=None) -> Trajectory:
+    """Run a demonstration (default: the backend's open-loop one) through `stage`, checking each stage."""
+    from .demonstration import Demonstration
+    demo = (demonstration if isinstance(demonstration, Demonstration)
+            else Demonstration.load(demonstration or f"{system.info.backend}-open-loop"))
+    return rollout(system, demo.policy(stage), ic, stage_ends=demo.stage_ends(stage), callback=callback)

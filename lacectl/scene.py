@@ -103,8 +103,6 @@ class ControllerConfig:
     force_limit: float = _num(10000.0, 0, lo_open=True)
     torque_limit: float = _num(100.0, 0, lo_open=True)
     gravity_compensation: bool = True
-    finger_kp: float = _num(4000.0, 0)
-    finger_kd: float = _num(5.0, 0)
     finger_force_limit: float = _num(40.0, 0, lo_open=True)
     settle_speed: float = _num(0.02, 0, lo_open=True, doc="m/s: a move ends below this")
     move_time_limit: float = _num(8.0, 0, lo_open=True, doc="s of sim time per move")

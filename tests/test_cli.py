@@ -1,0 +1,50 @@
+import subprocess
+import sys
+
+from PIL import Image
+
+from lacectl.cli import main
+
+
+def test_demo_stage1_prints_moves_and_success(capsys):
+    assert main(["demo", "--stage", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "move  3 [stage 1] lift the lace" in out
+    assert "stage 1 (lift both laces): SUCCESS" in out
+    assert "move  4" not in out
+
+
+def test_demo_renders_frames_and_gif(tmp_path, capsys):
+    folder = tmp_path / "frames"
+    assert main(["demo", "--stage", "1", "--render", str(folder), "--frame-every", "2.0"]) == 0
+    pngs = sorted(folder.glob("frame_*.png"))
+    assert len(pngs) >= 5
+    assert Image.open(pngs[0]).size == (640, 480)
+    gif = Image.open(folder / "demo.gif")
+    assert gif.n_frames == len(pngs)
+
+
+def test_bad_arguments_are_clear_errors(capsys):
+    assert main(["demo", "--backend", "drake"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown backend 'drake'" in err and "pybullet" in err
+    assert main(["demo", "--condition", "100"]) == 2
+    assert "conditions 0 to 99" in capsys.readouterr().err
+
+
+def test_console_script_is_installed():
+    out = subprocess.run([sys.executable, "-m", "lacectl.cli", "demo", "--help"],
+                         capture_output=True, text=True)
+    assert out.returncode == 0 and "--render" in out.stdout
+
+
+def test_cost_command_builds_a_loadable_cost(tmp_path, capsys):
+    from lacectl.cost import DemonstrationCost
+    out = tmp_path / "cost.npz"
+    assert main(["cost", "--samples", "2", "--seed", "1", "--out", str(out)]) == 0
+    cost = DemonstrationCost.load(out)
+    assert cost.horizon == 5 and 1 <= cost.references.shape[0] <= 3
+    assert cost.meta["conditions"][0] == "nominal"
+    assert cost.meta["demonstration"] == "pybullet-open-loop"
+    # a reference run costs nothing at every step
+    assert all(cost(cost.references[0, t], t) == 0.0 for t in range(5))
