@@ -21,6 +21,10 @@ from lacectl.system import MoveResult, Observation, ShoeSystem, SystemInfo
 
 LACE_COLORS = ([0.85, 0.2, 0.15, 1], [0.15, 0.35, 0.85, 1])
 SIDES = (-1.0, 1.0)  # left lace / gripper on -y, right on +y
+# Engine settings unless the scene's `backend: {pybullet: {...}}` overrides them. Bullet's
+# default 2 cm contact-breaking threshold keeps many speculative contacts around 1 cm laces;
+# 5 mm gave the same stage-1 outcome on 24 benchmark conditions, about 25% faster.
+ENGINE_DEFAULTS = {"contactBreakingThreshold": 0.005}
 
 
 def _rot_x(a):
@@ -100,7 +104,7 @@ class PyBulletShoeSystem(ShoeSystem):
         super().__init__(scene)
         self.dt = scene.sim.timestep
         self.client = BulletClient(connection_mode=pb.DIRECT)
-        extras = dict(scene.backend.get("pybullet", {}))
+        extras = {**ENGINE_DEFAULTS, **scene.backend.get("pybullet", {})}
         self._build(extras)
         self._world_state = self.client.saveState()
         self._time = 0.0
