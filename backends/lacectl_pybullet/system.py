@@ -318,6 +318,9 @@ class PyBulletShoeSystem(ShoeSystem):
         return self._time
 
     def save_state(self):
+        """A branch point. Every restore of it gives bitwise the same continuation; the run
+        that simply goes on from here can differ by ~1e-4 m, as Bullet's contact cache
+        (solver warm starts) is not part of the saved state."""
         return (self.client.saveState(), self._time,
                 [(gr.setpoint.state(), list(gr.pid.integral)) for gr in self.grippers])
 
