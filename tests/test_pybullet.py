@@ -158,3 +158,8 @@ def test_render_shows_the_scene(system):
     red = (img[..., 0] > 150) & (img[..., 1] < 90) & (img[..., 2] < 90)
     blue = (img[..., 2] > 150) & (img[..., 0] < 90)
     assert red.sum() > 20 and blue.sum() > 20
+
+
+def test_stage1_as_seven_sparse_moves_also_lifts_both_laces(system):
+    traj = lacectl.run_demonstration(system, "pybullet-open-loop-sparse7", stage=1)
+    assert len(traj.moves) == 7 and traj.success == {1: True}, traj.failure
