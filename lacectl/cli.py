@@ -53,14 +53,14 @@ def cmd_demo(args) -> int:
         def act(self, obs, t):
             move = policy.act(obs, t)
             if t:
-                _print_move_result(t - 1, obs, system)
+                _print_move_result(obs)
             print(f"move {t:2d} [stage {demo.stages[t]}] {move.name}: "
                   f"left {_fmt(move.array[0])} right {_fmt(move.array[1])}", flush=True)
             return move
 
     traj = rollout(system, Narrated(), ic, stage_ends=ends, callback=recorder)
     if traj.moves:
-        _print_move_result(len(traj.moves) - 1, traj.observations[-1], system, traj)
+        _print_move_result(traj.observations[-1])
     wall = time.perf_counter() - t0
     sim = sum(traj.sim_time)
     for stage, ok in traj.success.items():
@@ -97,7 +97,7 @@ def _fmt(a):
     return "(" + ", ".join(f"{v:+.3f}" for v in a) + ")"
 
 
-def _print_move_result(t, obs, system, traj=None):
+def _print_move_result(obs):
     p = obs.gripper_positions
     print(f"         -> t = {obs.time:5.2f} s, grippers at {_fmt(p[0])} {_fmt(p[1])}, "
           f"{obs.contacts} contacts", flush=True)

@@ -8,6 +8,8 @@ Built once in its own DIRECT client; reset() restores the saved world
 from __future__ import annotations
 
 import math
+import os
+import sys
 import time
 
 import numpy as np
@@ -25,6 +27,19 @@ SIDES = (-1.0, 1.0)  # left lace / gripper on -y, right on +y
 # default 2 cm contact-breaking threshold keeps many speculative contacts around 1 cm laces;
 # 5 mm gave the same stage-1 outcome on 24 benchmark conditions, about 25% faster.
 ENGINE_DEFAULTS = {"contactBreakingThreshold": 0.005}
+
+
+def _quiet_client() -> BulletClient:
+    """A DIRECT client, without the 'argv[0]=' line Bullet's C code prints on connect."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    with open(os.devnull, "w") as null:
+        os.dup2(null.fileno(), 1)
+        try:
+            return BulletClient(connection_mode=pb.DIRECT)
+        finally:
+            os.dup2(saved, 1)
+            os.close(saved)
 
 
 def _rot_x(a):
@@ -103,7 +118,7 @@ class PyBulletShoeSystem(ShoeSystem):
     def __init__(self, scene):
         super().__init__(scene)
         self.dt = scene.sim.timestep
-        self.client = BulletClient(connection_mode=pb.DIRECT)
+        self.client = _quiet_client()
         extras = {**ENGINE_DEFAULTS, **scene.backend.get("pybullet", {})}
         self._build(extras)
         self._world_state = self.client.saveState()
