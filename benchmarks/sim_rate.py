@@ -19,7 +19,6 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 import lacectl  # noqa: E402
 from lacectl.demonstration import Demonstration  # noqa: E402
-from lacectl.rollout import rollout  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--backend", default="pybullet")
@@ -37,7 +36,7 @@ results = {"backend": args.backend, "machine": platform.processor() or platform.
 
 
 def rtf(stage):
-    traj = rollout(system, demo.policy(stage), None, stage_ends=demo.stage_ends(stage))
+    traj = lacectl.run_demonstration(system, demo, stage=stage)
     sim, wall = sum(traj.sim_time), sum(traj.wall_time)
     return {"sim_s": sim, "wall_s": wall, "real_time_factor": sim / wall, "success": traj.success}
 
@@ -49,13 +48,12 @@ conds = lacectl.load_condition_set("benchmark")[: args.episodes]
 walls = []
 for ic in conds:
     t = time.perf_counter()
-    rollout(system, demo.policy(1), ic, stage_ends=demo.stage_ends(1))
+    lacectl.run_demonstration(system, demo, ic, stage=1)
     walls.append(time.perf_counter() - t)
 results["stage1_episode_wall_s"] = {"mean": sum(walls) / len(walls), "max": max(walls), "episodes": len(walls)}
 
 series = []
-rollout(system, demo.policy("all"), None, stage_ends=demo.stage_ends("all"),
-        callback=lambda s: series.append((s.sim_time(), s.contacts())))
+lacectl.run_demonstration(system, demo, stage="all", callback=lambda s: series.append((s.sim_time(), s.contacts())))
 results["contacts"] = {"max": max(c for _, c in series),
                        "mean": sum(c for _, c in series) / len(series)}
 

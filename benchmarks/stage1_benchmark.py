@@ -12,7 +12,6 @@ from pathlib import Path
 
 import lacectl
 from lacectl.demonstration import Demonstration
-from lacectl.rollout import rollout
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--conditions", default="benchmark")
@@ -26,7 +25,7 @@ system = lacectl.make_system(args.backend)
 rows, t0 = [], time.perf_counter()
 for k, ic in enumerate(conds):
     t = time.perf_counter()
-    traj = rollout(system, demo.policy(1), ic, stage_ends=demo.stage_ends(1))
+    traj = lacectl.run_demonstration(system, demo, ic, stage=1)
     rows.append({"condition": k, "success": traj.success[1], "failure": traj.failure,
                  "sim_time": sum(traj.sim_time), "wall_time": time.perf_counter() - t})
     done = sum(r["success"] for r in rows)
@@ -38,7 +37,7 @@ print(f"\n{args.demonstration} stage 1 on {args.conditions}: {n_ok}/{len(rows)} 
       f"{wall:.0f} s wall ({wall / len(rows):.2f} s per episode)")
 for why, n in reasons.most_common():
     print(f"  {n:3d}  {why}")
-out = Path(__file__).parent / "results" / f"stage1_{args.demonstration}_{args.conditions}.json"
+out = Path(__file__).parent / "results" / f"stage1_{args.demonstration}_{Path(args.conditions).stem}.json"
 out.parent.mkdir(exist_ok=True)
 out.write_text(json.dumps({"demonstration": args.demonstration, "conditions": args.conditions,
                            "backend": args.backend, "successes": n_ok, "episodes": len(rows),

@@ -21,12 +21,15 @@ def _stage(text):
     raise argparse.ArgumentTypeError(f"stage {text!r}: expected one of {sorted(STAGE_NAMES)} or 'all'")
 
 
+def _system_and_demonstration(args):
+    """The system first, so a bad backend name is reported before anything else."""
+    system = make_system(args.backend, SceneConfig.from_yaml(args.scene) if args.scene else SceneConfig())
+    return system, Demonstration.load(args.demonstration or f"{args.backend}-open-loop")
+
+
 def cmd_demo(args) -> int:
-    scene = SceneConfig.from_yaml(args.scene) if args.scene else SceneConfig()
-    if args.backend not in available_backends():
-        raise UnknownBackendError(f"unknown backend {args.backend!r}; installed backends: "
-                                  f"{sorted(available_backends())}")
-    demo = Demonstration.load(args.demonstration or f"{args.backend}-open-loop")
+    t0 = time.perf_counter()
+    system, demo = _system_and_demonstration(args)
     if args.condition is None:
         ic = InitialCondition.nominal()
     else:
@@ -35,8 +38,6 @@ def cmd_demo(args) -> int:
             raise ValueError(f"--condition {args.condition}: the {args.conditions} set has "
                              f"conditions 0 to {len(conds) - 1}")
         ic = conds[args.condition]
-    t0 = time.perf_counter()
-    system = make_system(args.backend, scene)
     print(f"built the {args.backend} shoe in {time.perf_counter() - t0:.2f} s; "
           f"demonstration {demo.name!r}, initial condition {ic.label!r}")
     recorder = None
@@ -80,8 +81,7 @@ def cmd_demo(args) -> int:
 def cmd_cost(args) -> int:
     from .conditions import sample_conditions
     from .cost import build_demonstration_cost
-    demo = Demonstration.load(args.demonstration or f"{args.backend}-open-loop")
-    system = make_system(args.backend, SceneConfig.from_yaml(args.scene) if args.scene else SceneConfig())
+    system, demo = _system_and_demonstration(args)
     conds = [InitialCondition.nominal()] + sample_conditions(args.samples, args.seed, "cost")
 
     def progress(done, total, ok):

@@ -248,7 +248,6 @@ class PyBulletShoeSystem(ShoeSystem):
         per_update = max(1, int(round(cfg.update_period / self.dt)))
         n_steps = int(round(duration / self.dt))
         bodies = [gr.body for gr in self.grippers]
-        vmax2 = self.scene.sim.max_speed ** 2
         settle2 = cfg.settle_speed ** 2
         max_contacts, t0 = 0, self._time
         for step in range(n_steps):
