@@ -48,11 +48,11 @@ def cmd_demo(args) -> int:
     policy = demo.policy(args.stage)
 
     class Narrated:
-        def reset(self, obs):
-            policy.reset(obs)
+        def reset(self, obs, system):
+            policy.reset(obs, system)
 
-        def act(self, obs, t):
-            move = policy.act(obs, t)
+        def act(self, obs, t, system):
+            move = policy.act(obs, t, system)
             if t:
                 _print_move_result(obs)
             print(f"move {t:2d} [stage {demo.stages[t]}] {move.name}: "

@@ -2,7 +2,8 @@
 
 Stage 1 is "lift both laces"; stage 2 finishes the tie. How many moves a stage
 has is the file's business: splitting a long move into several is an edit of
-the data, never of the code.
+the data, never of the code. `kind` says how a move reads: `open-loop`
+(per arm [dx, dy, dz, dw]) or `closed-loop` (per arm {lace, p, offset, dw}).
 """
 from __future__ import annotations
 
@@ -10,11 +11,13 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
 import yaml
 
-from .primitives import Move, OpenLoopPolicy
+from .policies import ClosedLoopPolicy, OpenLoopPolicy, ParametricPolicy
 
 STAGE_NAMES = {1: "lift both laces", 2: "tie"}
+KINDS = {"open-loop": OpenLoopPolicy, "closed-loop": ClosedLoopPolicy}
 
 
 def _named(name: str) -> Path:
@@ -26,23 +29,40 @@ def builtin_demonstrations() -> list[str]:
     return sorted(p.stem for p in folder.glob("*.yaml"))
 
 
+def _parse_policy(kind: str, moves: list[dict]) -> ParametricPolicy:
+    names = [m.get("name", f"move {i}") for i, m in enumerate(moves)]
+    if kind == "open-loop":
+        return OpenLoopPolicy(np.array([[m["left"], m["right"]] for m in moves], dtype=float), names)
+    if kind == "closed-loop":
+        arms = [[m[a] for a in ("left", "right")] for m in moves]
+        params = [[[*e["offset"], e.get("dw", 0.0), e["p"]] for e in pair] for pair in arms]
+        return ClosedLoopPolicy(np.array(params, dtype=float), [[e["lace"] for e in pair] for pair in arms], names)
+    raise ValueError(f"kind = {kind!r}: expected one of {sorted(KINDS)}")
+
+
 @dataclass
 class Demonstration:
+    """A named policy whose moves are tagged with stages."""
     name: str
-    moves: list[Move]
+    full_policy: ParametricPolicy
     stages: list[int]        # stage of each move, non-decreasing
     backend: str = ""
     description: str = ""
 
     def __post_init__(self):
-        if len(self.moves) != len(self.stages):
-            raise ValueError(f"demonstration {self.name!r}: {len(self.moves)} moves but {len(self.stages)} stages")
+        n = len(self.full_policy)
+        if n != len(self.stages):
+            raise ValueError(f"demonstration {self.name!r}: {n} moves but {len(self.stages)} stages")
         for i, (a, b) in enumerate(zip(self.stages, self.stages[1:])):
             if b < a:
                 raise ValueError(f"demonstration {self.name!r}: move {i + 1} has stage {b} after stage {a}")
         for s in self.stages:
             if s not in STAGE_NAMES:
                 raise ValueError(f"demonstration {self.name!r}: unknown stage {s!r}; known {sorted(STAGE_NAMES)}")
+
+    @property
+    def kind(self) -> str:
+        return self.full_policy.kind
 
     @classmethod
     def load(cls, name_or_path: str = "pybullet-open-loop") -> "Demonstration":
@@ -55,13 +75,25 @@ class Demonstration:
                                     f"built-ins: {builtin_demonstrations()}")
         try:
             data = yaml.safe_load(path.read_text())
-            moves = [Move.from_arms(m["left"], m["right"], m.get("name", f"move {i}"))
-                     for i, m in enumerate(data["moves"])]
+            policy = _parse_policy(data.get("kind", "open-loop"), data["moves"])
             stages = [int(m["stage"]) for m in data["moves"]]
-        except (yaml.YAMLError, KeyError, TypeError) as e:
-            raise ValueError(f"{path}: not a demonstration (needs moves with left, right, stage): {e}") from e
-        return cls(data.get("name", path.stem), moves, stages, data.get("backend", ""),
+        except (yaml.YAMLError, KeyError, TypeError, AttributeError) as e:
+            raise ValueError(f"{path}: not a demonstration (needs moves with left, right, stage): {e!r}") from e
+        return cls(data.get("name", path.stem), policy, stages, data.get("backend", ""),
                    data.get("description", ""))
+
+    def save(self, path) -> None:
+        moves = []
+        for i, stage in enumerate(self.stages):
+            left, right = self.full_policy.arm_entries(i)
+            moves.append({"name": self.full_policy.move_names[i], "stage": stage, "left": left, "right": right})
+        data = {"name": self.name, "kind": self.kind, "backend": self.backend,
+                "description": self.description, "moves": moves}
+        Path(path).write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=120))
+
+    def with_policy(self, policy: ParametricPolicy, name: str | None = None) -> "Demonstration":
+        """This demonstration's stages with another policy of the same length (e.g. an optimized one)."""
+        return Demonstration(name or self.name, policy, self.stages, self.backend, self.description)
 
     def stage_ends(self, stage: int | str = "all") -> dict[int, int]:
         """{stage: number of moves when it ends} for every stage up to `stage`."""
@@ -71,6 +103,6 @@ class Demonstration:
         return {s: max(i + 1 for i, t in enumerate(self.stages) if t == s)
                 for s in sorted(set(self.stages)) if s <= last}
 
-    def policy(self, stage: int | str = "all") -> OpenLoopPolicy:
-        n = max(self.stage_ends(stage).values())
-        return OpenLoopPolicy(self.moves[:n])
+    def policy(self, stage: int | str = "all") -> ParametricPolicy:
+        """The moves up to the end of `stage`."""
+        return self.full_policy.truncated(max(self.stage_ends(stage).values()))

@@ -1,4 +1,4 @@
-"""Moves (motion primitives) and the open-loop policy that replays them.
+"""Moves: one motion primitive as the grippers execute it.
 
 A Move is, per arm (left, right), a displacement (dx, dy, dz) of the gripper's
 commanded position and a change dw of its width, all in metres (thesis 3.2).
@@ -58,19 +58,3 @@ class Move:
 
     def __hash__(self):
         return hash(self.array.tobytes())
-
-
-class OpenLoopPolicy:
-    """Replays a fixed sequence of moves, whatever the laces do."""
-
-    def __init__(self, moves: Sequence[Move]):
-        self.moves = list(moves)
-
-    def reset(self, observation) -> None:
-        pass
-
-    def act(self, observation, t: int) -> Move:
-        return self.moves[t]
-
-    def __len__(self):
-        return len(self.moves)

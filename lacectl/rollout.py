@@ -1,6 +1,7 @@
 """rollout(): one episode of any policy on any ShoeSystem, one code path for all.
 
-A policy is anything with reset(observation) and act(observation, t) -> Move.
+A policy is anything with reset(observation, system) and
+act(observation, t, system) -> Move (see lacectl.policies).
 A diverged simulation or an invalid move ends the rollout as failed, with the
 reason in the Trajectory; it never raises into a long run.
 """
@@ -11,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .policies import PolicyError
 from .primitives import Move, MoveError
 from .success import stage1_success, tie_success
 
@@ -60,12 +62,12 @@ def rollout(system, policy, ic=None, *, stage_ends: dict | None = None, n_moves:
     traj = Trajectory()
     obs = system.reset(ic)
     traj.observations.append(obs)
-    policy.reset(obs)
+    policy.reset(obs, system)
     for t in range(n_moves):
         try:
-            move = policy.act(obs, t)
+            move = policy.act(obs, t, system)
             move = move if isinstance(move, Move) else Move(move)
-        except MoveError as e:
+        except (MoveError, PolicyError) as e:
             traj.failure = f"move {t}: invalid move: {e}"
             break
         wall = time.perf_counter()

@@ -59,13 +59,13 @@ def test_bad_condition_shape():
 
 def test_demonstration_data():
     demo = Demonstration.load("pybullet-open-loop")
-    assert len(demo.moves) == 12 and demo.stage_ends(1) == {1: 4}
+    assert len(demo.full_policy) == 12 and demo.stage_ends(1) == {1: 4}
     assert demo.stage_ends("all") == {1: 4, 2: 12}
     sparse = Demonstration.load("pybullet-open-loop-sparse7")
     assert sparse.stage_ends(1) == {1: 7}
     # the same path, cut into more moves
-    np.testing.assert_allclose(sum(m.array for m in sparse.moves),
-                               sum(m.array for m in demo.moves[:4]), atol=1e-12)
+    np.testing.assert_allclose(sparse.policy(1).params.sum(axis=0), demo.policy(1).params.sum(axis=0),
+                               atol=1e-12)
     with pytest.raises(FileNotFoundError, match="built-ins"):
         Demonstration.load("nope")
 

@@ -90,8 +90,7 @@ def test_stage1_check_fails_when_the_grippers_miss(system):
 
 def test_reset_gives_bitwise_the_rollout_of_a_fresh_system(system, demo):
     ic = load_condition_set("benchmark")[3]
-    policy = demo.policy(1)
-    policy.moves = policy.moves[:3]
+    policy = demo.policy(1).truncated(3)
     rollout(system, policy, load_condition_set("benchmark")[5])    # dirty it
     again = rollout(system, policy, ic).y
     with lacectl.make_system("pybullet") as fresh:
@@ -140,10 +139,10 @@ def test_a_diverging_simulation_is_a_failed_rollout():
 
 def test_invalid_move_from_a_policy_ends_the_rollout(system):
     class Bad:
-        def reset(self, obs):
+        def reset(self, obs, system):
             pass
 
-        def act(self, obs, t):
+        def act(self, obs, t, system):
             return np.full(8, np.nan)
     traj = rollout(system, Bad(), None, n_moves=2)
     assert "invalid move" in traj.failure and traj.moves == []
