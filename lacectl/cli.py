@@ -9,6 +9,8 @@ from . import make_system
 from .backends import UnknownBackendError, available_backends
 from .conditions import InitialCondition, load_condition_set
 from .demonstration import STAGE_NAMES, Demonstration
+from .evaluation import resolve_policy
+from .executors import make_executor
 from .rollout import rollout
 from .scene import ConfigError, SceneConfig
 
@@ -21,9 +23,13 @@ def _stage(text):
     raise argparse.ArgumentTypeError(f"stage {text!r}: expected one of {sorted(STAGE_NAMES)} or 'all'")
 
 
+def _scene(args):
+    return SceneConfig.from_yaml(args.scene) if args.scene else SceneConfig()
+
+
 def _system_and_demonstration(args):
     """The system first, so a bad backend name is reported before anything else."""
-    system = make_system(args.backend, SceneConfig.from_yaml(args.scene) if args.scene else SceneConfig())
+    system = make_system(args.backend, _scene(args))
     return system, Demonstration.load(args.demonstration or f"{args.backend}-open-loop")
 
 
@@ -81,16 +87,63 @@ def cmd_demo(args) -> int:
 def cmd_cost(args) -> int:
     from .conditions import sample_conditions
     from .cost import build_demonstration_cost
-    system, demo = _system_and_demonstration(args)
+    from .progress import Progress
     conds = [InitialCondition.nominal()] + sample_conditions(args.samples, args.seed, "cost")
-
-    def progress(done, total, ok):
-        print(f"\r{done}/{total} demonstration runs, {ok} successful", end="", flush=True)
-    cost = build_demonstration_cost(system, demo, conds, args.stage, progress)
+    demo = resolve_policy(args.demonstration or "closed-loop", args.backend)
+    cost = build_demonstration_cost(demo, conds, args.stage, backend=args.backend, scene=_scene(args),
+                                    executor=args.executor, workers=args.workers,
+                                    progress=Progress("demonstration runs"))
     cost.save(args.out)
-    print(f"\nwrote {args.out}: {cost.references.shape[0]} reference trajectories of "
+    print(f"wrote {args.out}: {cost.references.shape[0]} reference trajectories of "
           f"{cost.horizon} observations")
     return 0
+
+
+THESIS_TABLE_3_1 = {"open-loop": 38, "closed-loop": 77}   # stage 1, successes out of 100
+
+
+def cmd_benchmark(args) -> int:
+    from pathlib import Path
+    from .evaluation import evaluate
+    from .progress import Progress
+    scene = _scene(args)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = []
+    ex = make_executor(args.executor, args.workers, args.backend, scene, args.address)
+    try:
+        for spec in args.policy:
+            demo = resolve_policy(spec, args.backend)
+            print(f"{demo.name} ({demo.kind}, {len(demo.policy(args.stage))} moves), stage {args.stage}, "
+                  f"conditions {args.conditions}, {ex.name} executor with {ex.workers} workers", flush=True)
+            res = evaluate(demo, args.conditions, stage=args.stage, executor=ex, backend=args.backend,
+                           progress=Progress())
+            stem = out / f"{demo.name}-stage{args.stage}-{res.conditions.replace(':', '').replace('[', '').replace(']', '')}"
+            res.to_json(stem.with_suffix(".json"))
+            res.to_csv(stem.with_suffix(".csv"))
+            rows.append((res, THESIS_TABLE_3_1.get(demo.kind) if str(args.stage) == "1" else None))
+            print(f"  wrote {stem}.json and .csv", flush=True)
+    finally:
+        ex.close()
+    table = _table(rows, args)
+    (out / "table.md").write_text(table + "\n")
+    print("\n" + table)
+    return 0
+
+
+def _table(rows, args) -> str:
+    head = (f"Successes out of N (thesis Table 3.1 analog): backend {args.backend}, stage {args.stage}, "
+            f"conditions {args.conditions}\n\n")
+    lines = ["| Parameterization | Policy | Successes | Thesis | Mean final cost | Episodes/s | Most common failure |",
+             "|---|---|---|---|---|---|---|"]
+    for res, thesis in rows:
+        s = res.summary()
+        fail = next(iter(s["failures"].items()), None)
+        cost = "-" if s["mean_final_cost"] is None else f"{s['mean_final_cost']:.3g}"
+        lines.append(f"| {res.kind} | {res.policy} | {res.successes()} / {res.n} | "
+                     f"{'-' if thesis is None else f'{thesis} / 100'} | {cost} | {s['episodes_per_s']:.2f} | "
+                     f"{'-' if fail is None else f'{fail[0]} ({fail[1]})'} |")
+    return head + "\n".join(lines)
 
 
 def _fmt(a):
@@ -101,6 +154,12 @@ def _print_move_result(obs):
     p = obs.gripper_positions
     print(f"         -> t = {obs.time:5.2f} s, grippers at {_fmt(p[0])} {_fmt(p[1])}, "
           f"{obs.contacts} contacts", flush=True)
+
+
+def _executor_options(p):
+    p.add_argument("--executor", default="process", choices=["serial", "process", "ray"])
+    p.add_argument("--workers", type=int, default=None, help="worker processes or Ray actors (default: all cores)")
+    p.add_argument("--address", default=None, help="a running Ray cluster's address (with --executor ray)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -121,10 +180,22 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--stage", type=_stage, default=1)
     c.add_argument("--samples", type=int, default=30, help="sampled initial conditions to run, besides the nominal one")
     c.add_argument("--seed", type=int, default=0)
-    c.add_argument("--demonstration", default=None)
+    c.add_argument("--demonstration", default=None, help="open-loop, closed-loop (default), a built-in name or file")
     c.add_argument("--scene", default=None)
     c.add_argument("--out", default="demonstration_cost.npz")
+    _executor_options(c)
     c.set_defaults(func=cmd_cost)
+    b = sub.add_parser("benchmark", help="success of policies over a condition set (thesis Table 3.1)")
+    b.add_argument("--policy", nargs="+", default=["open-loop", "closed-loop"],
+                   help="open-loop, closed-loop, a built-in demonstration name or a YAML file (several: one row each)")
+    b.add_argument("--stage", type=_stage, default=1, help="1 (lift both laces) or all")
+    b.add_argument("--conditions", default="benchmark", help="benchmark, heldout, a YAML file, or N (the first N "
+                   "of the benchmark)")
+    b.add_argument("--backend", default="pybullet")
+    b.add_argument("--scene", default=None)
+    b.add_argument("--out", default="benchmark-results", help="folder for the JSON, CSV and table files")
+    _executor_options(b)
+    b.set_defaults(func=cmd_benchmark)
     return ap
 
 
@@ -132,7 +203,7 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ConfigError, UnknownBackendError, FileNotFoundError, ValueError) as e:
+    except (ConfigError, UnknownBackendError, FileNotFoundError, ValueError, ImportError) as e:
         print(f"lacectl: error: {e}", file=sys.stderr)
         return 2
 

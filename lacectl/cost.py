@@ -45,6 +45,10 @@ class DemonstrationCost:
             raise ValueError(f"t = {t}: cost defined for t in [0, {self.horizon - 1}]")
         return float(np.min(np.sum((self.references[:, t] - y) ** 2, axis=1)))
 
+    def final(self, y: np.ndarray) -> float:
+        """The cost of y against the references' final states: comparable across policies of any length."""
+        return self(y, self.horizon - 1)
+
     def of_trajectory(self, traj) -> np.ndarray:
         y = traj.y
         return np.array([self(y[t], t) for t in range(min(len(y), self.horizon))])
@@ -58,15 +62,11 @@ class DemonstrationCost:
             return cls(f["references"], json.loads(str(f["meta"])))
 
 
-def build_demonstration_cost(system, demonstration, conditions, stage=1, progress=None) -> DemonstrationCost:
-    """Run `demonstration` from each condition; keep the successful runs as references."""
-    from .rollout import rollout
-    trajs = []
-    for k, ic in enumerate(conditions):
-        trajs.append(rollout(system, demonstration.policy(stage), ic,
-                             stage_ends=demonstration.stage_ends(stage)))
-        if progress:
-            progress(k + 1, len(conditions), sum(t.succeeded for t in trajs))
-    meta = {"demonstration": demonstration.name, "stage": str(stage), "backend": system.info.backend,
-            "conditions": [c.label for c in conditions]}
+def build_demonstration_cost(demonstration, conditions, stage=1, **evaluate_options) -> DemonstrationCost:
+    """Run `demonstration` from each condition (through `evaluate`); keep the successful runs as references."""
+    from .evaluation import evaluate
+    res = evaluate(demonstration, conditions, stage=stage, cost=None, keep_trajectories=True, **evaluate_options)
+    trajs = [res.trajectories[e.index] for e in res.episodes if e.succeeded]
+    meta = {"demonstration": res.policy, "stage": str(stage), "backend": res.backend,
+            "conditions": [e.condition for e in res.episodes if e.succeeded]}
     return DemonstrationCost.from_trajectories(trajs, meta)

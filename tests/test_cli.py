@@ -41,10 +41,23 @@ def test_console_script_is_installed():
 def test_cost_command_builds_a_loadable_cost(tmp_path, capsys):
     from lacectl.cost import DemonstrationCost
     out = tmp_path / "cost.npz"
-    assert main(["cost", "--samples", "2", "--seed", "1", "--out", str(out)]) == 0
+    assert main(["cost", "--samples", "2", "--seed", "1", "--out", str(out), "--executor", "serial"]) == 0
     cost = DemonstrationCost.load(out)
     assert cost.horizon == 5 and 1 <= cost.references.shape[0] <= 3
     assert cost.meta["conditions"][0] == "nominal"
-    assert cost.meta["demonstration"] == "pybullet-open-loop"
+    assert cost.meta["demonstration"] == "pybullet-closed-loop"
     # a reference run costs nothing at every step
     assert all(cost(cost.references[0, t], t) == 0.0 for t in range(5))
+
+
+def test_benchmark_command_writes_results_and_the_table(tmp_path, capsys):
+    from lacectl.evaluation import Results
+    out = tmp_path / "bench"
+    assert main(["benchmark", "--conditions", "2", "--workers", "2", "--out", str(out)]) == 0
+    table = capsys.readouterr().out
+    assert "| open-loop | pybullet-open-loop | 0 / 2 | 38 / 100 |" in table
+    assert "| closed-loop | pybullet-closed-loop | 2 / 2 | 77 / 100 |" in table
+    res = Results.from_json(out / "pybullet-closed-loop-stage1-benchmark2.json")
+    assert res.successes() == 2 and res.workers == 2
+    assert (out / "pybullet-open-loop-stage1-benchmark2.csv").read_text().count("does not touch") == 2
+    assert "| closed-loop | pybullet-closed-loop | 2 / 2 |" in (out / "table.md").read_text()

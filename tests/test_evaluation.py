@@ -1,0 +1,104 @@
+"""evaluate(): the same results from every executor, workers reused, and no result lost to a dead worker."""
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+from lacectl import Demonstration
+from lacectl.evaluation import Results, evaluate, resolve_conditions
+from lacectl.executors import ProcessExecutor, SerialExecutor, make_executor
+
+N = 3   # the first three benchmark conditions: open loop fails all three, closed loop passes all
+
+
+class DiesOnce:
+    """Kills the worker process it runs in, the first time any worker runs it (a real crash, not a mock)."""
+
+    def __init__(self, policy, marker):
+        self.policy, self.marker = policy, str(marker)
+
+    def __len__(self):
+        return len(self.policy)
+
+    def reset(self, obs, system):
+        if not os.path.exists(self.marker):
+            Path(self.marker).write_text("died")
+            os._exit(3)
+
+    def act(self, obs, t, system):
+        return self.policy.act(obs, t, system)
+
+
+class AlwaysDies(DiesOnce):
+    def reset(self, obs, system):
+        os._exit(4)
+
+
+@pytest.fixture(scope="module")
+def closed():
+    return Demonstration.load("pybullet-closed-loop")
+
+
+@pytest.fixture(scope="module")
+def serial_results(system, closed):
+    return evaluate(closed, N, executor=SerialExecutor(system=system))
+
+
+def test_serial_results(serial_results, system, demo):
+    r = serial_results
+    assert r.n == N and r.successes() == N and r.executor == "serial"
+    assert all(e.final_cost is not None and e.final_cost >= 0 and e.sim_time > 0 for e in r.episodes)
+    ol = evaluate(demo, N, executor=SerialExecutor(system=system))
+    assert ol.successes() == 0
+    assert ol.failures() == {"left gripper does not touch the left lace": 2,
+                             "right gripper does not touch the right lace": 1}
+
+
+def test_process_pool_gives_identical_results_and_reuses_workers(serial_results, closed, tmp_path):
+    r = evaluate(closed, N, executor="process", workers=2)
+    assert r.outcomes() == serial_results.outcomes() and r.workers == 2
+    pids = {}
+    for e in r.episodes:
+        pid, count = e.worker.split("/")
+        pids.setdefault(pid, []).append(int(count))
+    assert len(pids) == 2 and sorted(c for cs in pids.values() for c in cs) == [1, 1, 2]  # built once, reused
+    r.to_json(tmp_path / "r.json")
+    r.to_csv(tmp_path / "r.csv")
+    assert Results.from_json(tmp_path / "r.json").outcomes() == r.outcomes()
+    assert len((tmp_path / "r.csv").read_text().splitlines()) == N + 1
+
+
+def test_a_killed_worker_loses_no_results(serial_results, closed, tmp_path):
+    pol = closed.policy(1)
+    ends = closed.stage_ends(1)
+    with ProcessExecutor(workers=2) as ex:
+        r = evaluate(DiesOnce(pol, tmp_path / "died"), N, executor=ex, stage_ends=ends)
+        assert (tmp_path / "died").exists()
+        assert r.outcomes() == serial_results.outcomes()          # the dead worker's episode was retried
+        dead = evaluate(AlwaysDies(pol, ""), 1, executor=ex, stage_ends=ends)
+        assert "worker died (exit code 4) 2 times" in dead.episodes[0].failure
+        assert not dead.episodes[0].succeeded
+        again = evaluate(pol, 1, executor=ex, stage_ends=ends)    # the pool still works afterwards
+        assert again.outcomes() == serial_results.outcomes()[:1]
+
+
+def test_ray_gives_identical_results_and_survives_a_killed_actor(serial_results, closed, tmp_path):
+    ray = pytest.importorskip("ray")
+    ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    with make_executor("ray", workers=2) as ex:
+        r = evaluate(DiesOnce(closed.policy(1), tmp_path / "died"), N, executor=ex, stage_ends=closed.stage_ends(1))
+    ray.shutdown()
+    assert (tmp_path / "died").exists()
+    assert r.outcomes() == serial_results.outcomes() and r.executor == "ray"
+
+
+def test_bad_arguments_are_clear_errors(closed):
+    with pytest.raises(ValueError, match="conditions = '0'"):
+        resolve_conditions("0")
+    with pytest.raises(ValueError, match="executor = 'dask'"):
+        make_executor("dask")
+    with pytest.raises(ValueError, match="workers = 0"):
+        ProcessExecutor(workers=0)
+    with pytest.raises(FileNotFoundError, match="built-ins"):
+        evaluate("half-hitch", 1)
