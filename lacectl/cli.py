@@ -11,6 +11,7 @@ from .conditions import InitialCondition, load_condition_set
 from .demonstration import STAGE_NAMES, Demonstration
 from .evaluation import resolve_policy
 from .executors import make_executor
+from .search import CheckpointError
 from .rollout import rollout
 from .scene import ConfigError, SceneConfig
 
@@ -131,6 +132,27 @@ def cmd_benchmark(args) -> int:
     return 0
 
 
+def cmd_search(args) -> int:
+    from pathlib import Path
+    from .search import CMAPolicySearch, SearchConfig
+    config = SearchConfig(sigma0=args.sigma0, popsize=args.popsize, elitist=not args.no_elitist, seed=args.seed,
+                          generations=args.generations, max_evaluations=args.max_evaluations,
+                          max_wall_time=args.max_wall_time)
+    search = CMAPolicySearch(args.policy, stage=args.stage, samples=args.samples, conditions=args.fixed_conditions,
+                             failure_penalty=args.penalty, executor=args.executor, workers=args.workers,
+                             backend=args.backend, scene=_scene(args), address=args.address, config=config,
+                             out=args.out)
+    print(f"CMA-ES on {search.demo.name} ({search.policy.kind}, {search.policy.vector.size} parameters), "
+          f"stage {args.stage}, {args.samples if args.fixed_conditions is None else args.fixed_conditions} "
+          f"conditions per candidate, population {args.popsize}, {search.executor.name} executor with "
+          f"{search.executor.workers} workers; checkpoints in {args.out}", flush=True)
+    search.run(resume=args.resume, progress=lambda line: print(line, flush=True))
+    out = Path(args.out)
+    print(f"wrote {out / 'best.yaml'}, {out / 'mean.yaml'}, {out / 'history.csv'}, {out / 'convergence.png'}\n"
+          f"judge it on the benchmark: lacectl benchmark --policy {out / 'best.yaml'} {out / 'mean.yaml'}")
+    return 0
+
+
 def _table(rows, args) -> str:
     head = (f"Successes out of N (thesis Table 3.1 analog): backend {args.backend}, stage {args.stage}, "
             f"conditions {args.conditions}\n\n")
@@ -196,6 +218,25 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--out", default="benchmark-results", help="folder for the JSON, CSV and table files")
     _executor_options(b)
     b.set_defaults(func=cmd_benchmark)
+    s = sub.add_parser("search", help="CMA-ES policy search for robustness over initial conditions (thesis ch. 4)")
+    s.add_argument("--policy", default="open-loop", help="open-loop, closed-loop, a demonstration name or file")
+    s.add_argument("--stage", type=_stage, default=1)
+    s.add_argument("--samples", type=int, default=4, help="initial conditions per candidate, fresh each generation")
+    s.add_argument("--fixed-conditions", default=None, help="a fixed training set instead (name, file or N)")
+    s.add_argument("--generations", type=int, default=10)
+    s.add_argument("--max-evaluations", type=int, default=None, help="stop after this many episodes")
+    s.add_argument("--max-wall-time", type=float, default=None, help="stop after this many seconds")
+    s.add_argument("--popsize", type=int, default=20)
+    s.add_argument("--sigma0", type=float, default=0.02)
+    s.add_argument("--no-elitist", action="store_true", help="plain (mu/mu_w, lambda) selection")
+    s.add_argument("--penalty", type=float, default=0.0, help="added to the fitness per failed episode")
+    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--backend", default="pybullet")
+    s.add_argument("--scene", default=None)
+    s.add_argument("--out", default="search", help="folder for checkpoint, history, plot and best policy")
+    s.add_argument("--resume", action="store_true", help="continue the search checkpointed in --out")
+    _executor_options(s)
+    s.set_defaults(func=cmd_search)
     return ap
 
 
@@ -203,7 +244,7 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ConfigError, UnknownBackendError, FileNotFoundError, ValueError, ImportError) as e:
+    except (ConfigError, UnknownBackendError, FileNotFoundError, ValueError, ImportError, CheckpointError) as e:
         print(f"lacectl: error: {e}", file=sys.stderr)
         return 2
 

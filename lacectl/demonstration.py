@@ -91,9 +91,11 @@ class Demonstration:
                 "description": self.description, "moves": moves}
         Path(path).write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=120))
 
-    def with_policy(self, policy: ParametricPolicy, name: str | None = None) -> "Demonstration":
-        """This demonstration's stages with another policy of the same length (e.g. an optimized one)."""
-        return Demonstration(name or self.name, policy, self.stages, self.backend, self.description)
+    def with_policy(self, policy: ParametricPolicy, name: str | None = None,
+                    description: str | None = None) -> "Demonstration":
+        """Another policy (e.g. an optimized one) of this length or of its first stages, with their stage tags."""
+        return Demonstration(name or self.name, policy, self.stages[:len(policy)], self.backend,
+                             self.description if description is None else description)
 
     def stage_ends(self, stage: int | str = "all") -> dict[int, int]:
         """{stage: number of moves when it ends} for every stage up to `stage`."""

@@ -30,6 +30,7 @@ class EpisodeResult:
     success: dict            # {stage: bool}
     failure: str
     final_cost: float | None
+    total_cost: float | None     # summed over the cost's horizon (eq. 4.1); see episode_costs
     sim_time: float
     wall_time: float
     moves: int
@@ -43,7 +44,7 @@ class EpisodeResult:
     def outcome(self) -> tuple:
         """What the physics decided (not who ran it or how long it took)."""
         return (self.index, self.condition, tuple(sorted(self.success.items())), self.failure,
-                self.final_cost, self.sim_time, self.moves, self.max_contacts)
+                self.final_cost, self.total_cost, self.sim_time, self.moves, self.max_contacts)
 
 
 @dataclass
@@ -177,31 +178,57 @@ def evaluate(policy, conditions="benchmark", *, stage=1, executor="process", wor
     owned = isinstance(executor, str)
     ex = make_executor(executor, workers, backend, scene, address) if owned else executor
     t0 = time.perf_counter()
-    out: dict[int, EpisodeResult] = {}
-    trajectories = {}
+    trajectories = {} if keep_trajectories else None
     try:
-        for index, o in ex.run(episodes):
-            out[index] = _result(episodes[index], o, cost)
-            if keep_trajectories and o.trajectory is not None:
-                trajectories[index] = o.trajectory
-            if progress:
-                progress(len(out), len(episodes), sum(r.succeeded for r in out.values()),
-                         time.perf_counter() - t0)
+        results = run_episodes(ex, episodes, cost, progress, trajectories)
     finally:
         if owned:
             ex.close()
-    return Results(name or label, kind, str(stage), set_name, backend, ex.name,
-                   ex.workers,
-                   time.perf_counter() - t0, [out[i] for i in sorted(out)], trajectories)
+    return Results(name or label, kind, str(stage), set_name, backend, ex.name, ex.workers,
+                   time.perf_counter() - t0, results, trajectories or {})
+
+
+def run_episodes(executor, episodes: list[Episode], cost=None, progress=None,
+                 trajectories: dict | None = None) -> list[EpisodeResult]:
+    """Run any batch of episodes (each its own policy and condition) on an executor, results in episode order."""
+    t0 = time.perf_counter()
+    out: dict[int, EpisodeResult] = {}
+    by_index = {e.index: e for e in episodes}
+    for index, o in executor.run(episodes):
+        out[index] = _result(by_index[index], o, cost)
+        if trajectories is not None and o.trajectory is not None:
+            trajectories[index] = o.trajectory
+        if progress:
+            progress(len(out), len(episodes), sum(r.succeeded for r in out.values()), time.perf_counter() - t0)
+    return [out[e.index] for e in episodes]
+
+
+DIVERGED_COST = 1e6   # the cost of a state that is no longer finite
+
+
+def episode_costs(traj, cost) -> tuple[float, float]:
+    """(final, total) demonstration cost of a trajectory.
+
+    final: the last observation against the references' final states. total: sum over the
+    cost's horizon of c_t(y_t), where an episode that ended early (diverged, invalid move)
+    stays at its last observation for the remaining steps, so stopping early never pays.
+    """
+    ys = [o.y for o in traj.observations]
+    ys += [ys[-1]] * (cost.horizon - len(ys))
+    per_step = [cost(y, t) if np.all(np.isfinite(y)) else DIVERGED_COST for t, y in enumerate(ys[:cost.horizon])]
+    final = cost.final(ys[-1]) if np.all(np.isfinite(ys[-1])) else DIVERGED_COST
+    return float(min(final, DIVERGED_COST)), float(min(sum(per_step), DIVERGED_COST * cost.horizon))
 
 
 def _result(episode: Episode, o, cost) -> EpisodeResult:
     label = episode.condition.label if episode.condition is not None else "nominal"
     traj = o.trajectory
     if traj is None:
+        worst = None if cost is None else DIVERGED_COST
         return EpisodeResult(episode.index, label, {s: False for s in episode.stage_ends}, o.error or "no result",
-                             None, 0.0, o.wall_time, 0, 0, o.worker)
-    final = cost.final(traj.observations[-1].y) if cost is not None else None
-    return EpisodeResult(episode.index, label, dict(traj.success), traj.failure, final,
+                             worst, None if cost is None else DIVERGED_COST * cost.horizon, 0.0, o.wall_time, 0, 0,
+                             o.worker)
+    final, total = episode_costs(traj, cost) if cost is not None else (None, None)
+    return EpisodeResult(episode.index, label, dict(traj.success), traj.failure, final, total,
                          float(sum(traj.sim_time)), o.wall_time, len(traj.moves),
                          int(max(traj.contacts, default=0)), o.worker)

@@ -15,7 +15,10 @@ into the benchmark set.
 """
 from __future__ import annotations
 
-import gymnasium as gym
+try:
+    import gymnasium as gym
+except ImportError as e:
+    raise ImportError("lacectl.gym needs Gymnasium: pip install 'lacectl[gym]'") from e
 import numpy as np
 from gymnasium import spaces
 

@@ -4,12 +4,13 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import lacectl.gym  # noqa: F401  (registers lacectl/Shoe-v0)
+from lacectl.gym import ENV_ID   # importing it registers lacectl/Shoe-v0
 
 
 @pytest.fixture(scope="module")
 def env():
-    e = gymnasium.make("lacectl/Shoe-v0", stage=1)
+    assert ENV_ID == "lacectl/Shoe-v0"
+    e = gymnasium.make(ENV_ID, stage=1)
     yield e
     e.close()
 

@@ -1,0 +1,336 @@
+"""CMA-ES direct policy search over motion primitives (thesis chapter 4), resumable.
+
+pycma owns the ask/tell loop; we own evaluation, checkpoints and the record.
+`CMASearch` is the generic, checkpointed loop over any objective of a batch of
+vectors; `CMAPolicySearch` makes the objective "run each candidate policy from
+the generation's initial conditions and sum its demonstration cost", through
+the same `evaluate` machinery and executors as the benchmark, blind to which
+policy kind it optimizes.
+
+Same seed, same history: every random draw comes from the seed. The
+candidates come from pycma's generator (numpy's global one, seeded and
+checkpointed with the rest); the generation's initial conditions from
+numpy.random.default_rng([seed, generation]), shared by every candidate of the
+generation (common random numbers). A checkpoint is written after every
+generation; a run killed at any point and resumed ends exactly where the
+uninterrupted run ends.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import pickle
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+CHECKPOINT = "checkpoint.pkl"
+FORMAT = "lacectl-cma-checkpoint-1"
+
+
+class CheckpointError(RuntimeError):
+    """A checkpoint is unreadable, or belongs to a different search."""
+
+
+@dataclass
+class SearchConfig:
+    sigma0: float = 0.02
+    popsize: int = 20
+    elitist: bool = True
+    seed: int = 0
+    generations: int | None = 10
+    max_evaluations: int | None = None     # objective evaluations (candidates x samples for a policy search)
+    max_wall_time: float | None = None     # s, counted over all sessions of a resumed run
+    cma_options: dict = field(default_factory=dict)
+
+    def validate(self) -> None:
+        if not (np.isfinite(self.sigma0) and self.sigma0 > 0):
+            raise ValueError(f"sigma0 = {self.sigma0!r}: must be positive")
+        if int(self.popsize) != self.popsize or self.popsize < 2:
+            raise ValueError(f"popsize = {self.popsize!r}: must be an integer >= 2")
+        for name in ("generations", "max_evaluations"):
+            v = getattr(self, name)
+            if v is not None and (int(v) != v or v < 1):
+                raise ValueError(f"{name} = {v!r}: must be a positive integer or None")
+        if self.max_wall_time is not None and not self.max_wall_time > 0:
+            raise ValueError(f"max_wall_time = {self.max_wall_time!r}: must be positive or None")
+
+
+@dataclass
+class Generation:
+    """One generation's record (one row of history.csv)."""
+    generation: int
+    evaluations: int
+    best: float
+    median: float
+    best_so_far: float
+    sigma: float
+    evals_per_s: float
+    success: float            # fraction of the generation's episodes that succeeded (nan if not a policy search)
+    best_success: float       # of the generation's best candidate
+    optimizer_s: float        # time in ask/tell
+    generation_s: float
+
+
+class CMASearch:
+    """Minimize objective(generation, X) -> (fitness per row of X, info) with CMA-ES, checkpointing to `out`.
+
+    info may carry "success" and "best_success" for the record. `x0` is the initial mean,
+    `lower`/`upper` the box pycma keeps the candidates in.
+    """
+
+    def __init__(self, x0, lower, upper, objective: Callable, config: SearchConfig | None = None,
+                 out: str | Path | None = None, fingerprint: dict | None = None):
+        self.config = config or SearchConfig()
+        self.config.validate()
+        self.x0 = np.asarray(x0, dtype=float)
+        self.lower, self.upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
+        if not (self.x0.shape == self.lower.shape == self.upper.shape and self.x0.ndim == 1):
+            raise ValueError(f"x0 {self.x0.shape}, lower {self.lower.shape}, upper {self.upper.shape}: "
+                             f"expected equal 1-D shapes")
+        self.objective = objective
+        self.out = Path(out) if out is not None else None
+        self.fingerprint = {"n": int(self.x0.size), "x0": self.x0.tolist(), "config": asdict(self.config),
+                            **(fingerprint or {})}
+        self.history: list[Generation] = []
+        self.best_x, self.best_f = self.x0.copy(), float("inf")
+        self.elapsed = 0.0
+        self.es = None
+
+    # --- state -------------------------------------------------------------------
+    def _new_es(self):
+        import cma
+        c = self.config
+        opts = {"seed": c.seed + 1, "popsize": c.popsize, "CMA_elitist": c.elitist, "verbose": -9,
+                "bounds": [self.lower.tolist(), self.upper.tolist()], "maxiter": 10 ** 9,
+                "tolflatfitness": 10 ** 9, **c.cma_options}
+        # pycma treats seed 0 as "pick one at random"; +1 keeps seed 0 deterministic
+        return cma.CMAEvolutionStrategy(np.clip(self.x0, self.lower, self.upper).tolist(), c.sigma0, opts)
+
+    def save(self) -> None:
+        if self.out is None:
+            return
+        self.out.mkdir(parents=True, exist_ok=True)
+        state = {"format": FORMAT, "fingerprint": self.fingerprint, "es": self.es,
+                 "numpy_random": np.random.get_state(), "history": [asdict(g) for g in self.history],
+                 "best_x": self.best_x, "best_f": self.best_f, "elapsed": self.elapsed}
+        tmp = self.out / (CHECKPOINT + ".tmp")
+        with open(tmp, "wb") as f:
+            pickle.dump(state, f)
+        tmp.replace(self.out / CHECKPOINT)          # atomic: a kill never leaves half a checkpoint
+        self._write_history()
+
+    def load(self) -> bool:
+        """Continue from the checkpoint in `out`, if there is one; False if there is none."""
+        path = self.out / CHECKPOINT if self.out is not None else None
+        if path is None or not path.exists():
+            return False
+        try:
+            with open(path, "rb") as f:
+                state = pickle.load(f)
+            fmt = state.get("format")
+        except Exception as e:
+            raise CheckpointError(f"{path}: not a readable search checkpoint ({type(e).__name__}: {e})") from e
+        if fmt != FORMAT:
+            raise CheckpointError(f"{path}: format {fmt!r}, expected {FORMAT!r}")
+        mine, theirs = self.fingerprint, state["fingerprint"]
+        # a resumed run may extend its stopping criteria, nothing else
+        stop_keys = {"generations", "max_evaluations", "max_wall_time"}
+        strip = (lambda fp: {**fp, "config": {k: v for k, v in fp["config"].items() if k not in stop_keys}})
+        if strip(mine) != strip(theirs):
+            diff = sorted(k for k in set(strip(mine)) | set(strip(theirs)) if strip(mine).get(k) != strip(theirs).get(k))
+            if "config" in diff:
+                diff += [f"config.{k}" for k in strip(mine)["config"]
+                         if strip(mine)["config"][k] != strip(theirs)["config"].get(k)]
+            raise CheckpointError(f"{path}: belongs to a different search (differs in {diff}); "
+                                  f"use another --out or delete it")
+        self.es = state["es"]
+        np.random.set_state(state["numpy_random"])
+        self.history = [Generation(**g) for g in state["history"]]
+        self.best_x, self.best_f, self.elapsed = state["best_x"], state["best_f"], state["elapsed"]
+        return True
+
+    # --- the loop ------------------------------------------------------------------
+    def stop_reason(self) -> str:
+        c = self.config
+        g = len(self.history)
+        if c.generations is not None and g >= c.generations:
+            return f"{g} generations"
+        evals = self.history[-1].evaluations if self.history else 0
+        if c.max_evaluations is not None and evals >= c.max_evaluations:
+            return f"{evals} evaluations"
+        if c.max_wall_time is not None and self.elapsed >= c.max_wall_time:
+            return f"{self.elapsed:.0f} s wall time"
+        if self.es is not None and self.es.stop():
+            return "pycma: " + ", ".join(f"{k}={v}" for k, v in self.es.stop().items())
+        return ""
+
+    def run(self, resume: bool = False, progress: Callable | None = print) -> "CMASearch":
+        if resume:
+            if not self.load():
+                raise CheckpointError(f"resume: no checkpoint in {self.out}")
+        elif self.out is not None and (self.out / CHECKPOINT).exists():
+            raise CheckpointError(f"{self.out / CHECKPOINT} exists: resume it, or choose another --out")
+        if self.es is None:
+            np.random.seed(self.config.seed)
+            self.es = self._new_es()
+            self.save()
+        while not (why := self.stop_reason()):
+            self.step(progress)
+        self.stopped = why
+        if progress:
+            progress(f"stopped after {why}; best fitness {self.best_f:.6g}")
+        return self
+
+    def step(self, progress=None) -> Generation:
+        t0 = time.perf_counter()
+        gen = len(self.history)
+        X = np.array(self.es.ask())
+        t_ask = time.perf_counter() - t0
+        f, info = self.objective(gen, X)
+        f = np.asarray(f, dtype=float)
+        if f.shape != (len(X),) or not np.all(np.isfinite(f)):
+            raise ValueError(f"objective returned {f!r}: expected {len(X)} finite numbers")
+        t1 = time.perf_counter()
+        self.es.tell(list(X), f.tolist())
+        t_opt = t_ask + time.perf_counter() - t1
+        i = int(np.argmin(f))
+        if f[i] < self.best_f:
+            self.best_f, self.best_x = float(f[i]), X[i].copy()
+        wall = time.perf_counter() - t0
+        self.elapsed += wall
+        n_eval = info.get("evaluations", len(X))
+        total = (self.history[-1].evaluations if self.history else 0) + n_eval
+        g = Generation(gen, total, float(f[i]), float(np.median(f)), self.best_f, float(self.es.sigma),
+                       n_eval / wall if wall > 0 else 0.0, float(info.get("success", np.nan)),
+                       float(info.get("best_success", np.nan)), t_opt, wall)
+        self.history.append(g)
+        self.save()
+        if progress:
+            progress(f"gen {gen:3d} | best {g.best:.5g} | median {g.median:.5g} | best so far {g.best_so_far:.5g} "
+                     f"| sigma {g.sigma:.4f} | {g.evals_per_s:.2f} evals/s | success {g.success:.0%} "
+                     f"(best candidate {g.best_success:.0%}) | optimizer {g.optimizer_s * 1e3:.1f} ms")
+        return g
+
+    @property
+    def mean(self) -> np.ndarray:
+        return np.array(self.es.mean) if self.es is not None else self.x0.copy()
+
+    # --- the record --------------------------------------------------------------
+    def _write_history(self) -> None:
+        rows = [asdict(g) for g in self.history]
+        (self.out / "history.json").write_text(json.dumps(
+            {"fingerprint": self.fingerprint, "best_fitness": self.best_f, "history": rows}, indent=1))
+        with open(self.out / "history.csv", "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=list(Generation.__dataclass_fields__))
+            w.writeheader()
+            w.writerows(rows)
+
+    def plot(self, path) -> Path:
+        """Best, median and best-so-far fitness and sigma per generation, as a PNG."""
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        g = np.array([h.generation for h in self.history])
+        fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
+        for key, style in (("median", "-"), ("best", "-"), ("best_so_far", "--")):
+            a.plot(g, [getattr(h, key) for h in self.history], style, marker=".", label=key.replace("_", " "))
+        a.set_xlabel("generation")
+        a.set_ylabel("fitness (lower is better)")
+        a.set_yscale("log" if all(h.best > 0 for h in self.history) else "linear")
+        a.legend()
+        a.set_title("CMA-ES fitness")
+        b.plot(g, [h.sigma for h in self.history], marker=".", color="k", label="sigma")
+        b.set_xlabel("generation")
+        b.set_ylabel("sigma")
+        b.set_title("step size" + ("" if np.isnan(self.history[0].success) else " and success"))
+        if not np.isnan(self.history[0].success):
+            c = b.twinx()
+            c.plot(g, [h.success for h in self.history], marker=".", color="tab:green", label="success")
+            c.set_ylim(-0.05, 1.05)
+            c.set_ylabel("success on the generation's samples", color="tab:green")
+        fig.tight_layout()
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        return Path(path)
+
+
+class CMAPolicySearch(CMASearch):
+    """CMA-ES over a demonstration's policy vector, for robustness over initial conditions (thesis 4.2).
+
+    Each generation draws `samples` initial conditions (or uses the fixed `conditions`), runs every
+    candidate from each of them, and scores a candidate by its mean summed demonstration cost
+    (eq. 4.1) plus `failure_penalty` per failed episode.
+    """
+
+    def __init__(self, demonstration="open-loop", *, stage=1, samples: int = 4, conditions=None,
+                 failure_penalty: float = 0.0, cost="default", executor="process", workers=None,
+                 backend: str = "pybullet", scene=None, address=None, config: SearchConfig | None = None,
+                 out=None):
+        from .evaluation import default_cost, resolve_conditions, resolve_policy
+        from .executors import make_executor
+        self.demo = resolve_policy(demonstration, backend)
+        self.stage = stage
+        self.stage_ends = self.demo.stage_ends(stage)
+        self.policy = self.demo.policy(stage)
+        if int(samples) != samples or samples < 1:
+            raise ValueError(f"samples = {samples!r}: must be a positive integer")
+        self.samples = int(samples)
+        self.fixed = resolve_conditions(conditions)[1] if conditions is not None else None
+        if not np.isfinite(failure_penalty) or failure_penalty < 0:
+            raise ValueError(f"failure_penalty = {failure_penalty!r}: must be finite and >= 0")
+        self.failure_penalty = float(failure_penalty)
+        self.cost = default_cost(backend, stage) if isinstance(cost, str) else cost
+        if self.cost is None:
+            raise ValueError(f"no demonstration cost for backend {backend!r}, stage {stage!r}: "
+                             f"build one with `lacectl cost` and pass it as cost=")
+        self._owned = isinstance(executor, str)
+        self.executor = make_executor(executor, workers, backend, scene, address) if self._owned else executor
+        lo, hi = self.policy.bounds
+        fp = {"policy": self.demo.name, "kind": self.policy.kind, "stage": str(stage), "samples": self.samples,
+              "fixed_conditions": None if self.fixed is None else [c.label for c in self.fixed],
+              "failure_penalty": self.failure_penalty, "backend": backend}
+        super().__init__(self.policy.vector, lo, hi, self._objective, config, out, fp)
+
+    def conditions_for(self, generation: int):
+        """The generation's initial conditions: the same for every candidate (common random numbers)."""
+        from .conditions import sample_conditions
+        if self.fixed is not None:
+            return self.fixed
+        return sample_conditions(self.samples, [self.config.seed, generation], f"gen{generation}")
+
+    def _objective(self, generation, X):
+        from .evaluation import run_episodes
+        from .executors import Episode
+        conds = self.conditions_for(generation)
+        episodes = [Episode(i * len(conds) + j, self.policy.with_vector(x), c, dict(self.stage_ends))
+                    for i, x in enumerate(X) for j, c in enumerate(conds)]
+        results = run_episodes(self.executor, episodes, self.cost)
+        cost = np.array([r.total_cost for r in results]).reshape(len(X), len(conds))
+        ok = np.array([r.succeeded for r in results]).reshape(len(X), len(conds))
+        f = (cost + self.failure_penalty * ~ok).mean(axis=1)
+        return f, {"evaluations": len(episodes), "success": float(ok.mean()),
+                   "best_success": float(ok[int(np.argmin(f))].mean())}
+
+    def best_demonstration(self, which: str = "best"):
+        """'best' (the best candidate seen) or 'mean' (CMA's mean) as a demonstration of the searched stage."""
+        x = self.best_x if which == "best" else np.clip(self.mean, self.lower, self.upper)
+        evals = self.history[-1].evaluations if self.history else 0
+        return self.demo.with_policy(self.policy.with_vector(x), f"{self.demo.name}-cma-{which}",
+                                     f"CMA-ES ({which}) from {self.demo.name}, stage {self.stage}, "
+                                     f"{len(self.history)} generations, {evals} episodes, seed {self.config.seed}.")
+
+    def run(self, resume: bool = False, progress=print) -> "CMAPolicySearch":
+        try:
+            super().run(resume, progress)
+        finally:
+            if self._owned:
+                self.executor.close()
+        if self.out is not None and self.history:
+            for which in ("best", "mean"):
+                self.best_demonstration(which).save(self.out / f"{which}.yaml")
+            self.plot(self.out / "convergence.png")
+        return self

@@ -1,0 +1,82 @@
+"""CMA-ES search: converges on a known optimum, same seed same history, kill-and-resume exact, real search end to end."""
+import numpy as np
+import pytest
+
+from lacectl import Demonstration
+from lacectl.search import CheckpointError, CMAPolicySearch, CMASearch, SearchConfig
+
+TARGET = np.array([0.3, -0.2, 0.1, 0.0, 0.25])
+
+
+def sphere(gen, X):
+    return np.sum((X - TARGET) ** 2, axis=1), {}
+
+
+def _search(out=None, objective=sphere, **cfg):
+    config = SearchConfig(**{"sigma0": 0.2, "popsize": 8, "generations": 12, "seed": 3, **cfg})
+    return CMASearch(np.zeros(5), -np.ones(5), np.ones(5), objective, config, out)
+
+
+def _record(search):
+    return [(g.generation, g.evaluations, g.best, g.median, g.best_so_far, g.sigma) for g in search.history]
+
+
+def test_converges_on_a_known_optimum():
+    s = _search(generations=80).run(progress=None)
+    assert s.best_f < 1e-6
+    np.testing.assert_allclose(s.best_x, TARGET, atol=2e-3)
+    assert s.history[-1].evaluations == 80 * 8
+
+
+def test_same_seed_same_history_other_seed_other_history():
+    a, b, c = (_search(seed=s).run(progress=None) for s in (3, 3, 4))
+    assert _record(a) == _record(b) and _record(a) != _record(c)
+
+
+def test_kill_and_resume_equals_the_uninterrupted_run(tmp_path):
+    whole = _search(tmp_path / "whole").run(progress=None)
+
+    def dies_at_gen_5(gen, X):
+        if gen == 5:
+            raise KeyboardInterrupt("killed")
+        return sphere(gen, X)
+    with pytest.raises(KeyboardInterrupt):
+        _search(tmp_path / "cut", dies_at_gen_5).run(progress=None)
+    np.random.seed(12345)                   # whatever happened to the global generator in between
+    resumed = _search(tmp_path / "cut").run(resume=True, progress=None)
+    assert _record(resumed) == _record(whole)
+    assert np.array_equal(resumed.best_x, whole.best_x)
+    assert (tmp_path / "cut" / "history.csv").read_text().count("\n") == 13
+
+
+def test_bad_checkpoints_are_clear_errors(tmp_path):
+    _search(tmp_path, generations=2).run(progress=None)
+    with pytest.raises(CheckpointError, match="exists: resume it"):
+        _search(tmp_path).run(progress=None)
+    with pytest.raises(CheckpointError, match=r"different search.*config.sigma0"):
+        _search(tmp_path, sigma0=0.5).run(resume=True, progress=None)
+    longer = _search(tmp_path, generations=4).run(resume=True, progress=None)   # extending the budget is fine
+    assert len(longer.history) == 4
+    (tmp_path / "checkpoint.pkl").write_bytes(b"not a pickle")
+    with pytest.raises(CheckpointError, match="not a readable"):
+        _search(tmp_path).run(resume=True, progress=None)
+    with pytest.raises(CheckpointError, match="no checkpoint"):
+        _search(tmp_path / "empty").run(resume=True, progress=None)
+    with pytest.raises(ValueError, match="sigma0 = -1"):
+        _search(sigma0=-1)
+
+
+def test_a_tiny_real_search_runs_end_to_end_through_the_process_pool(tmp_path):
+    lines = []
+    s = CMAPolicySearch("open-loop", samples=1, workers=2, out=tmp_path,
+                        config=SearchConfig(popsize=4, generations=2, seed=1)).run(progress=lines.append)
+    assert [g.evaluations for g in s.history] == [4, 8]
+    assert all(g.best <= g.median and g.best > 0 for g in s.history)
+    assert len(lines) == 3 and "sigma" in lines[0] and "stopped after 2 generations" in lines[-1]
+    best = Demonstration.load(str(tmp_path / "best.yaml"))
+    assert best.kind == "open-loop" and best.full_policy.vector.shape == (32,)
+    assert np.array_equal(best.full_policy.vector, s.best_x)
+    assert (tmp_path / "convergence.png").stat().st_size > 10_000
+    # the conditions are shared by the candidates of a generation and fresh each generation
+    assert not np.array_equal(s.conditions_for(0)[0].offsets, s.conditions_for(1)[0].offsets)
+    assert np.array_equal(s.conditions_for(1)[0].offsets, s.conditions_for(1)[0].offsets)   # drawn from the seed
