@@ -5,6 +5,8 @@ import argparse
 import sys
 import time
 
+import numpy as np
+
 from . import make_system
 from .backends import UnknownBackendError, available_backends
 from .conditions import InitialCondition, load_condition_set
@@ -153,6 +155,55 @@ def cmd_search(args) -> int:
     return 0
 
 
+def cmd_dataset(args) -> int:
+    from .ais.dataset import generate_dataset
+    from .progress import Progress
+    d = generate_dataset(args.out, args.demonstration, stage=args.stage, episodes=args.episodes, seed=args.seed,
+                         action_range=args.action_range, cost_samples=args.cost_samples, executor=args.executor,
+                         workers=args.workers, backend=args.backend, progress=Progress())
+    print(f"wrote {args.out}: {d.episodes} episodes of {d.horizon} moves ({int(d.success.sum())} successful, "
+          f"{int(d.usable.sum())} usable), {d.references.shape[0]} cost references")
+    return 0
+
+
+def cmd_train(args) -> int:
+    from .ais.dataset import AISDataset
+    from .ais.model import ModelConfig
+    from .ais.training import TrainConfig, Trainer, nstep_errors
+    data = AISDataset.load(args.data)
+    augment = [a for a in args.augment.split(",") if a] if args.augment else []
+    config = TrainConfig(steps=args.steps, augment=augment, epochs=args.epochs, patience=args.patience,
+                         lr=args.lr, batch_size=args.batch_size, seed=args.seed, device=args.device)
+    mc = ModelConfig(horizon=data.horizon, latent=args.latent, hidden=[args.width] * args.depth)
+    trainer = Trainer(data, args.out, config, mc)
+    print(f"training a {trainer.n}-step AIS model (latent {mc.latent}, {args.depth} x {args.width} ReLU) on "
+          f"{len(trainer.split['train'])} episodes ({len(trainer.train_w[0])} windows), validating on "
+          f"{len(trainer.split['val'])}, on {trainer.device}; augment: {augment or 'none'}", flush=True)
+    model = trainer.fit(resume=args.resume, progress=lambda line: print(line, flush=True))
+    e = nstep_errors(model, data, trainer.split["test"])
+    print("test n-step cost error: " + ", ".join(f"n={n}: {c:.3g}" for n, c in zip(e["n"], e["cost"])))
+    return 0
+
+
+def cmd_plot(args) -> int:
+    from pathlib import Path
+    from .ais.dataset import AISDataset
+    from .ais.training import load_trained, nstep_errors
+    from .plots import plot_nstep
+    data = AISDataset.load(args.data)
+    errors = {}
+    for m in args.models:
+        model, ckpt = load_trained(m, data)
+        test = np.asarray(ckpt["split"]["test"])
+        tc = ckpt["train_config"]
+        label = f"{Path(m).name}: {tc['steps']}-step" + (f", {'+'.join(tc['augment'])}" if tc["augment"] else "")
+        errors[label] = nstep_errors(model, data, test)
+        print(label + ": " + ", ".join(f"n={n}: {c:.3g}" for n, c in zip(errors[label]["n"], errors[label]["cost"])))
+    plot_nstep(errors, args.out)
+    print(f"wrote {args.out}")
+    return 0
+
+
 def _table(rows, args) -> str:
     head = (f"Successes out of N (thesis Table 3.1 analog): backend {args.backend}, stage {args.stage}, "
             f"conditions {args.conditions}\n\n")
@@ -237,6 +288,39 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--resume", action="store_true", help="continue the search checkpointed in --out")
     _executor_options(s)
     s.set_defaults(func=cmd_search)
+    ds = sub.add_parser("dataset", help="AIS dataset: episodes around a demonstration (thesis 5.4)")
+    ds.add_argument("--demonstration", default="pybullet-open-loop-sparse7", help="an open-loop demonstration")
+    ds.add_argument("--stage", type=_stage, default=1)
+    ds.add_argument("--episodes", type=int, default=400)
+    ds.add_argument("--seed", type=int, default=0)
+    ds.add_argument("--action-range", type=float, default=0.01, help="moves drawn within this of the demonstration's [m]")
+    ds.add_argument("--cost-samples", type=int, default=30, help="sampled conditions for the cost's references")
+    ds.add_argument("--backend", default="pybullet")
+    ds.add_argument("--out", default="ais-dataset.npz", help="the dataset file; rerun to resume")
+    _executor_options(ds)
+    ds.set_defaults(func=cmd_dataset)
+    tr = sub.add_parser("train", help="train the AIS model on n-step losses (thesis 5.5, Appendix A)")
+    tr.add_argument("--data", default="ais-dataset.npz")
+    tr.add_argument("--steps", type=int, default=7, help="n of the n-step loss (1: equation error)")
+    tr.add_argument("--augment", default="", help="comma-separated: action, translation")
+    tr.add_argument("--epochs", type=int, default=300)
+    tr.add_argument("--patience", type=int, default=40)
+    tr.add_argument("--lr", type=float, default=1e-4)
+    tr.add_argument("--batch-size", type=int, default=32)
+    tr.add_argument("--latent", type=int, default=100)
+    tr.add_argument("--width", type=int, default=100)
+    tr.add_argument("--depth", type=int, default=3)
+    tr.add_argument("--seed", type=int, default=0)
+    tr.add_argument("--device", default="auto", help="auto (CUDA where present), cpu, cuda")
+    tr.add_argument("--out", default="ais-model")
+    tr.add_argument("--resume", action="store_true")
+    tr.set_defaults(func=cmd_train)
+    pl = sub.add_parser("plot", help="figures: nstep (thesis Fig. 5-2)")
+    pl.add_argument("figure", choices=["nstep"])
+    pl.add_argument("--data", default="ais-dataset.npz")
+    pl.add_argument("--models", nargs="+", default=["ais-model"], help="model folders or best.pt files")
+    pl.add_argument("--out", default="nstep.png")
+    pl.set_defaults(func=cmd_plot)
     return ap
 
 
@@ -244,7 +328,7 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ConfigError, UnknownBackendError, FileNotFoundError, ValueError, ImportError, CheckpointError) as e:
+    except (ConfigError, UnknownBackendError, FileNotFoundError, ValueError, ImportError, CheckpointError, FileExistsError) as e:
         print(f"lacectl: error: {e}", file=sys.stderr)
         return 2
 

@@ -1,0 +1,170 @@
+"""The AIS dataset (thesis 5.4): episodes around a demonstration, as one versioned file.
+
+Episode i starts from condition i of sample_conditions(episodes, seed) and runs
+the demonstration's moves for the stage plus a uniform perturbation within
+`action_range` of every entry, drawn from default_rng([seed, i]). So episode i is
+the same however the work is split, and a resumed generation equals an
+uninterrupted one. Per episode the file records y_t (T+1, 183), the commanded
+moves u_t (T, 8), the demonstration cost c_t (eq. 5.1, T+1) and success. The
+cost references travel inside the file, so a dataset is self-contained.
+"""
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..conditions import sample_conditions
+from ..cost import DemonstrationCost, build_demonstration_cost
+from ..executors import Episode, make_executor
+
+FORMAT = "lacectl-ais-dataset-1"
+
+
+class DatasetError(ValueError):
+    """A dataset file is unreadable, or is not the dataset that was asked for."""
+
+
+@dataclass
+class AISDataset:
+    y: np.ndarray          # (E, T + 1, 183)
+    u: np.ndarray          # (E, T, 8)
+    c: np.ndarray          # (E, T + 1)
+    success: np.ndarray    # (E,) bool
+    references: np.ndarray  # (demos, T + 1, 183): the demonstration cost's references
+    meta: dict
+
+    @property
+    def episodes(self) -> int:
+        return len(self.y)
+
+    @property
+    def horizon(self) -> int:
+        return self.u.shape[1]
+
+    @property
+    def usable(self) -> np.ndarray:
+        """Episodes whose whole record is finite (a diverged episode is kept in the file, not trained on)."""
+        return np.isfinite(self.y).all(axis=(1, 2)) & np.isfinite(self.c).all(axis=1)
+
+    def split(self, fractions=(0.8, 0.1, 0.1), seed: int = 0) -> dict[str, np.ndarray]:
+        """Train / validation / test episode indices (usable episodes only), disjoint, from `seed`."""
+        if len(fractions) != 3 or not np.isclose(sum(fractions), 1.0) or min(fractions) < 0:
+            raise ValueError(f"fractions = {fractions!r}: expected three non-negative numbers summing to 1")
+        idx = np.flatnonzero(self.usable)
+        idx = idx[np.random.default_rng(seed).permutation(len(idx))]
+        n_val = max(int(round(fractions[1] * len(idx))), int(fractions[1] > 0))
+        n_test = max(int(round(fractions[2] * len(idx))), int(fractions[2] > 0))
+        n_train = len(idx) - n_val - n_test
+        return {"train": np.sort(idx[:n_train]), "val": np.sort(idx[n_train:n_train + n_val]),
+                "test": np.sort(idx[n_train + n_val:])}
+
+    def save(self, path) -> None:
+        path = Path(path)
+        tmp = path.with_name(path.name + ".tmp.npz")
+        np.savez_compressed(tmp, y=self.y, u=self.u, c=self.c, success=self.success,
+                            references=self.references, meta=json.dumps(self.meta))
+        tmp.replace(path)
+
+    @classmethod
+    def load(cls, path, expect: dict | None = None) -> "AISDataset":
+        """Load, and check that the metadata entries in `expect` match (e.g. demonstration, horizon)."""
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"dataset {path}: no such file")
+        try:
+            with np.load(path, allow_pickle=False) as f:
+                meta = json.loads(str(f["meta"]))
+                data = cls(f["y"], f["u"], f["c"], f["success"].astype(bool), f["references"], meta)
+        except (OSError, KeyError, ValueError) as e:
+            raise DatasetError(f"dataset {path}: unreadable ({type(e).__name__}: {e})") from e
+        if meta.get("format") != FORMAT:
+            raise DatasetError(f"dataset {path}: format {meta.get('format')!r}, expected {FORMAT!r}")
+        for k, v in (expect or {}).items():
+            if meta.get(k) != v:
+                raise DatasetError(f"dataset {path}: {k} is {meta.get(k)!r}, expected {v!r}")
+        return data
+
+    @property
+    def cost(self) -> DemonstrationCost:
+        """The demonstration cost (eq. 5.1) the labels c were computed with."""
+        return DemonstrationCost(self.references)
+
+
+def generate_dataset(out, demonstration="pybullet-open-loop-sparse7", *, stage=1, episodes: int = 400,
+                     seed: int = 0, action_range: float = 0.01, cost: DemonstrationCost | None = None,
+                     cost_samples: int = 30, cost_seed: int = 20210603, executor="process", workers=None,
+                     backend: str = "pybullet", chunk: int = 20, progress=None) -> AISDataset:
+    """Generate (or resume) the dataset at `out`; chunks of `chunk` episodes are saved as they finish."""
+    from ..evaluation import resolve_policy, run_episodes
+    out = Path(out)
+    demo = resolve_policy(demonstration, backend)
+    policy = demo.policy(stage)
+    T = len(policy)
+    if int(episodes) != episodes or episodes < 1:
+        raise ValueError(f"episodes = {episodes!r}: must be a positive integer")
+    if not 0 <= action_range <= 0.1:
+        raise ValueError(f"action_range = {action_range!r}: expected 0 to 0.1 m")
+    if policy.kind != "open-loop":
+        raise ValueError(f"{demo.name}: the AIS model's actions are open-loop moves; got a {policy.kind} policy")
+    want = {"format": FORMAT, "demonstration": demo.name, "demonstration_vector": policy.vector.tolist(),
+            "stage": str(stage), "horizon": T, "seed": seed, "action_range": action_range, "backend": backend,
+            "episodes_requested": int(episodes), "cost_samples": cost_samples, "cost_seed": cost_seed}
+    partial = out.with_name(out.name + ".partial.npz")
+    owned = isinstance(executor, str)
+    ex = make_executor(executor, workers, backend) if owned else executor
+    try:
+        if partial.exists() or out.exists():
+            done = AISDataset.load(partial if partial.exists() else out,
+                                   {k: v for k, v in want.items() if k != "episodes_requested"})
+            cost = done.cost
+            if done.episodes >= episodes:
+                return done
+        else:
+            if cost is None:
+                from ..conditions import InitialCondition
+                conds = [InitialCondition.nominal()] + sample_conditions(cost_samples, cost_seed, "cost")
+                cost = build_demonstration_cost(demo, conds, stage, executor=ex, backend=backend)
+            if cost.horizon != T + 1:
+                raise ValueError(f"cost horizon {cost.horizon} does not fit {T} moves ({T + 1} observations)")
+            done = AISDataset(np.zeros((0, T + 1, 183)), np.zeros((0, T, 8)), np.zeros((0, T + 1)),
+                              np.zeros(0, bool), cost.references, {**want, "cost_meta": cost.meta, "episodes": 0})
+        conds = sample_conditions(episodes, seed, "ais")
+        t0 = time.perf_counter()
+        lo, hi = policy.bounds
+        while done.episodes < episodes:
+            start = done.episodes
+            batch = []
+            for i in range(start, min(start + chunk, episodes)):
+                noise = np.random.default_rng([seed, i]).uniform(-action_range, action_range, policy.vector.size)
+                batch.append(Episode(i, policy.with_vector(np.clip(policy.vector + noise, lo, hi)), conds[i],
+                                     demo.stage_ends(stage)))
+            trajs: dict = {}
+            results = run_episodes(ex, batch, None, None, trajs)
+            ys, us, cs = [], [], []
+            for e, r in zip(batch, results):
+                y = np.full((T + 1, 183), np.nan)
+                traj = trajs.get(e.index)
+                if traj is not None:
+                    obs = traj.y
+                    y[:len(obs)] = obs
+                ys.append(y)
+                us.append(e.policy.params.reshape(T, 8))
+                cs.append([cost(y[t], t) if np.isfinite(y[t]).all() else np.nan for t in range(T + 1)])
+            done = AISDataset(np.concatenate([done.y, ys]), np.concatenate([done.u, us]),
+                              np.concatenate([done.c, cs]),
+                              np.concatenate([done.success, [r.succeeded for r in results]]), done.references,
+                              {**done.meta, "episodes": done.episodes + len(batch)})
+            done.save(partial)
+            if progress:
+                progress(done.episodes, episodes, int(done.success.sum()), time.perf_counter() - t0)
+        done.meta["episodes_requested"] = int(episodes)
+        done.save(out)
+        partial.unlink(missing_ok=True)
+        return done
+    finally:
+        if owned:
+            ex.close()
