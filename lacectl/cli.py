@@ -188,6 +188,31 @@ def cmd_train(args) -> int:
 def cmd_plot(args) -> int:
     from pathlib import Path
     from .ais.dataset import AISDataset
+    if args.figure == "costs":
+        from .evaluation import Results
+        from .plots import plot_cost_trajectories
+        res = {Path(r).stem: Results.from_json(r) for r in args.results}
+        plot_cost_trajectories(res, args.out)
+        print(f"wrote {args.out}")
+        return 0
+    if args.figure == "predicted":
+        from .ais.analysis import predicted_vs_true
+        from .mpc import AISMPC
+        from .plots import plot_predicted_vs_true
+        data = AISDataset.load(args.data)
+        mpc = AISMPC.from_checkpoint(args.models[0], horizon=data.horizon, demonstration=data.meta["demonstration"])
+        cond = load_condition_set(args.conditions)[args.condition]
+        ex = make_executor(args.executor, args.workers)
+        try:
+            d = predicted_vs_true(mpc, cond, data.cost, ex, n=args.n, seed=args.seed)
+        finally:
+            ex.close()
+        corr = np.corrcoef(d["true"], d["predicted"])[0, 1]
+        plot_predicted_vs_true(d, args.out, f"{Path(args.models[0]).name}, {cond.label}: correlation {corr:.2f}")
+        print(f"{args.n} sequences: correlation of predicted and true cost {corr:.3f}; the MPC's plan: predicted "
+              f"{d['mpc_predicted']:.4g}, true {d['mpc_true']:.4g} (random: true median {np.median(d['true']):.4g}, "
+              f"min {np.min(d['true']):.4g}); wrote {args.out}")
+        return 0
     from .ais.training import load_trained, nstep_errors
     from .plots import plot_nstep
     data = AISDataset.load(args.data)
@@ -315,11 +340,17 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--out", default="ais-model")
     tr.add_argument("--resume", action="store_true")
     tr.set_defaults(func=cmd_train)
-    pl = sub.add_parser("plot", help="figures: nstep (thesis Fig. 5-2)")
-    pl.add_argument("figure", choices=["nstep"])
+    pl = sub.add_parser("plot", help="figures: nstep (thesis Fig. 5-2), costs (Figs. 5-3/5-4), predicted (Fig. 5-5)")
+    pl.add_argument("figure", choices=["nstep", "costs", "predicted"])
     pl.add_argument("--data", default="ais-dataset.npz")
     pl.add_argument("--models", nargs="+", default=["ais-model"], help="model folders or best.pt files")
-    pl.add_argument("--out", default="nstep.png")
+    pl.add_argument("--results", nargs="+", default=[], help="costs: evaluation JSON files with step costs")
+    pl.add_argument("--conditions", default="heldout", help="predicted: the condition set")
+    pl.add_argument("--condition", type=int, default=0, help="predicted: which condition")
+    pl.add_argument("--n", type=int, default=100, help="predicted: random move sequences")
+    pl.add_argument("--seed", type=int, default=0)
+    pl.add_argument("--out", default="figure.png")
+    _executor_options(pl)
     pl.set_defaults(func=cmd_plot)
     return ap
 

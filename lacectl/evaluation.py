@@ -36,6 +36,7 @@ class EpisodeResult:
     moves: int
     max_contacts: int
     worker: str
+    step_costs: list | None = None   # c_t for t = 0..horizon - 1
 
     @property
     def succeeded(self) -> bool:
@@ -206,8 +207,8 @@ def run_episodes(executor, episodes: list[Episode], cost=None, progress=None,
 DIVERGED_COST = 1e6   # the cost of a state that is no longer finite
 
 
-def episode_costs(traj, cost) -> tuple[float, float]:
-    """(final, total) demonstration cost of a trajectory.
+def episode_costs(traj, cost) -> tuple[float, float, list]:
+    """(final, total, per step) demonstration cost of a trajectory.
 
     final: the last observation against the references' final states. total: sum over the
     cost's horizon of c_t(y_t), where an episode that ended early (diverged, invalid move)
@@ -217,7 +218,8 @@ def episode_costs(traj, cost) -> tuple[float, float]:
     ys += [ys[-1]] * (cost.horizon - len(ys))
     per_step = [cost(y, t) if np.all(np.isfinite(y)) else DIVERGED_COST for t, y in enumerate(ys[:cost.horizon])]
     final = cost.final(ys[-1]) if np.all(np.isfinite(ys[-1])) else DIVERGED_COST
-    return float(min(final, DIVERGED_COST)), float(min(sum(per_step), DIVERGED_COST * cost.horizon))
+    return (float(min(final, DIVERGED_COST)), float(min(sum(per_step), DIVERGED_COST * cost.horizon)),
+            [float(c) for c in per_step])
 
 
 def _result(episode: Episode, o, cost) -> EpisodeResult:
@@ -228,7 +230,7 @@ def _result(episode: Episode, o, cost) -> EpisodeResult:
         return EpisodeResult(episode.index, label, {s: False for s in episode.stage_ends}, o.error or "no result",
                              worst, None if cost is None else DIVERGED_COST * cost.horizon, 0.0, o.wall_time, 0, 0,
                              o.worker)
-    final, total = episode_costs(traj, cost) if cost is not None else (None, None)
+    final, total, steps = episode_costs(traj, cost) if cost is not None else (None, None, None)
     return EpisodeResult(episode.index, label, dict(traj.success), traj.failure, final, total,
                          float(sum(traj.sim_time)), o.wall_time, len(traj.moves),
-                         int(max(traj.contacts, default=0)), o.worker)
+                         int(max(traj.contacts, default=0)), o.worker, steps)

@@ -39,6 +39,7 @@ class Trajectory:
     success: dict = field(default_factory=dict)        # {stage: bool}
     failure: str = ""
     costs: np.ndarray | None = None                    # demonstration cost per observation
+    policy_info: list = field(default_factory=list)    # per move, the policy's `step_info` if it has one
 
     @property
     def y(self) -> np.ndarray:
@@ -74,6 +75,7 @@ def rollout(system, policy, ic=None, *, stage_ends: dict | None = None, n_moves:
         res = system.move(move, callback=callback)
         obs = system.observe()
         traj.moves.append(move.vector)
+        traj.policy_info.append(getattr(policy, "step_info", None))
         traj.settled.append(res.settled)
         traj.contacts.append(res.max_contacts)
         traj.sim_time.append(res.duration)
