@@ -61,3 +61,19 @@ def test_benchmark_command_writes_results_and_the_table(tmp_path, capsys):
     assert res.successes() == 2 and res.workers == 2
     assert (out / "pybullet-open-loop-stage1-benchmark2.csv").read_text().count("does not touch") == 2
     assert "| closed-loop | pybullet-closed-loop | 2 / 2 |" in (out / "table.md").read_text()
+
+
+def test_search_command_checkpoints_resumes_and_its_best_policy_benchmarks(tmp_path, capsys):
+    out = tmp_path / "search"
+    common = ["search", "--policy", "closed-loop", "--samples", "1", "--popsize", "2", "--workers", "2",
+              "--out", str(out)]
+    assert main(common + ["--generations", "1"]) == 0
+    assert main(common + ["--generations", "1"]) == 2                  # the checkpoint is there: refuse to redo it
+    assert "exists: resume it" in capsys.readouterr().err
+    assert main(common + ["--generations", "2", "--resume"]) == 0
+    text = capsys.readouterr().out
+    assert "gen   1 |" in text and "gen   0 |" not in text and "stopped after 2 generations" in text
+    assert (out / "history.csv").read_text().count("\n") == 3
+    assert main(["benchmark", "--policy", str(out / "best.yaml"), "--conditions", "1", "--executor", "serial",
+                 "--out", str(tmp_path / "bench")]) == 0
+    assert "pybullet-closed-loop-cma-best" in capsys.readouterr().out
