@@ -46,20 +46,18 @@ def main():
     rng = np.random.default_rng(2)
     zs = rng.normal(size=(args.problems, ais.latent))
     times = {s: [] for s in SOLVERS}
-    worst = {s: 0.0 for s in SOLVERS}
-    for _ in range(3):                                   # warm-up
-        qps["osqp"].solve(zs[0], 0)
-    for z in zs:
-        for t in range(T):
-            sols = {}
-            for s, qp in qps.items():
+    sols = {s: [] for s in SOLVERS}
+    for s, qp in qps.items():                           # each solver in its own loop: no cache sharing
+        for _ in range(3):
+            qp.solve(zs[0], 0)                           # warm-up
+        for z in zs:
+            for t in range(T):
                 U, info = qp.solve(z, t)
                 if not info.success:
                     raise SystemExit(f"{s} failed at t = {t}: {info.status}")
                 times[s].append(info.solve_time)
-                sols[s] = U
-            for s in SOLVERS:
-                worst[s] = max(worst[s], float(np.abs(sols[s] - sols["ipopt"]).max()))
+                sols[s].append(U)
+    worst = {s: max(float(np.abs(a - b).max()) for a, b in zip(sols[s], sols["ipopt"])) for s in SOLVERS}
     med = {s: float(np.median(v)) for s, v in times.items()}
     out = {"machine": f"{platform.machine()}, one core", "horizon": args.horizon, "latent": ais.latent,
            "inputs": ais.act_dim, "moves_per_task": T, "solves_per_solver": len(times["osqp"]),

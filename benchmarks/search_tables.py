@@ -32,7 +32,7 @@ def main():
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
-    runs = [("open-loop", n) for n in (1, 4, 8, 16)] + [("closed-loop", 4)]
+    runs = [("open-loop", 1), ("open-loop", 4), ("open-loop", 8), ("closed-loop", 4), ("open-loop", 16)]
     summary = {"budget": {"episodes_per_search": args.episodes, "popsize": args.popsize,
                           "sigma0": args.sigma0, "seed": args.seed, "stage": 1}, "runs": {}}
     with ProcessExecutor(workers=args.workers) as pool:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 import time
 from dataclasses import asdict, dataclass, field
 from importlib import resources
@@ -72,11 +73,12 @@ class Results:
         return sum(bool(e.success.get(stage)) for e in self.episodes)
 
     def failures(self) -> dict[str, int]:
-        """How often each failure reason occurred (the move number left out)."""
+        """How often each kind of failure occurred (move numbers and measured values left out)."""
         counts: dict[str, int] = {}
         for e in self.episodes:
             if e.failure:
                 why = e.failure.split(": ", 1)[-1] if e.failure.startswith("stage") else e.failure
+                why = re.sub(r"-?\d+(\.\d+)?", "#", why)
                 counts[why] = counts.get(why, 0) + 1
         return dict(sorted(counts.items(), key=lambda kv: -kv[1]))
 
