@@ -4,16 +4,25 @@ from __future__ import annotations
 from pathlib import Path
 
 
-def _plt():
+def pyplot():
+    """matplotlib's pyplot on the file-only Agg backend (no display needed)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     return plt
 
 
+def save(fig, path) -> Path:
+    """Lay out, write as PNG, and free the figure."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    pyplot().close(fig)
+    return Path(path)
+
+
 def plot_nstep(errors: dict, path, title: str = "") -> Path:
     """errors: {label: {"n": [...], "cost": [...], "latent": [...]}} (from ais.training.nstep_errors)."""
-    plt = _plt()
+    plt = pyplot()
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
     for label, e in errors.items():
         a.plot(e["n"], e["cost"], marker="o", label=label)
@@ -26,15 +35,12 @@ def plot_nstep(errors: dict, path, title: str = "") -> Path:
         ax.legend()
     a.set_title(title or "n-step errors on the test episodes")
     b.set_title("each model in its own latent space")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return save(fig, path)
 
 
 def plot_cost_trajectories(results: dict, path, title: str = "") -> Path:
     """results: {label: Results with step costs}: the demonstration cost over time per episode (Figs. 5-3, 5-4)."""
-    plt = _plt()
+    plt = pyplot()
     fig, axes = plt.subplots(1, len(results), figsize=(5 * len(results), 3.8), sharey=True, squeeze=False)
     for ax, (label, res) in zip(axes[0], results.items()):
         for e in res.episodes:
@@ -51,16 +57,13 @@ def plot_cost_trajectories(results: dict, path, title: str = "") -> Path:
     axes[0][0].legend()
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return save(fig, path)
 
 
 def plot_predicted_vs_true(d: dict, path, title: str = "") -> Path:
     """d from ais.analysis.predicted_vs_true: one point per move sequence, the diagonal, and the MPC's pick (Fig. 5-5)."""
     import numpy as np
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(5.2, 4.6))
     ok = d["success"]
     ax.scatter(d["true"][ok], d["predicted"][ok], s=14, color="tab:green", alpha=0.7, label="random sequence, success")
@@ -74,7 +77,4 @@ def plot_predicted_vs_true(d: dict, path, title: str = "") -> Path:
     ax.set_ylabel("AIS-predicted summed cost from t = 0")
     ax.set_title(title or "predicted against true cost")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return save(fig, path)

@@ -231,9 +231,8 @@ class CMASearch:
 
     def plot(self, path) -> Path:
         """Best, median and best-so-far fitness and sigma per generation, as a PNG."""
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from .plots import pyplot, save
+        plt = pyplot()
         g = np.array([h.generation for h in self.history])
         fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
         for key, style in (("median", "-"), ("best", "-"), ("best_so_far", "--")):
@@ -252,10 +251,7 @@ class CMASearch:
             c.plot(g, [h.success for h in self.history], marker=".", color="tab:green", label="success")
             c.set_ylim(-0.05, 1.05)
             c.set_ylabel("success on the generation's samples", color="tab:green")
-        fig.tight_layout()
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        return Path(path)
+        return save(fig, path)
 
 
 class CMAPolicySearch(CMASearch):

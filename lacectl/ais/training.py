@@ -226,9 +226,8 @@ class Trainer:
         (self.out / "train.json").write_text(json.dumps({"fingerprint": self.fingerprint,
                                                          "best_epoch": self.best_epoch,
                                                          "best_val": self.best_val}, indent=1))
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from ..plots import pyplot, save
+        plt = pyplot()
         e = [h["epoch"] for h in self.history]
         fig, ax = plt.subplots(1, 2, figsize=(10, 3.6))
         for k, a in (("cost", ax[0]), ("dynamics", ax[1])):
@@ -239,9 +238,7 @@ class Trainer:
             a.set_xlabel("epoch")
             a.set_title(f"{self.n}-step {k} loss")
             a.legend()
-        fig.tight_layout()
-        fig.savefig(self.out / "curves.png", dpi=110)
-        plt.close(fig)
+        save(fig, self.out / "curves.png")
 
 
 def nstep_errors(model: AISModel, data: AISDataset, episodes: np.ndarray) -> dict[str, list[float]]:
