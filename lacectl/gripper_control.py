@@ -42,6 +42,13 @@ class SetpointGenerator:
         self.current, self.goal = list(state[0]), list(state[1])
 
 
+def set_move_goals(setpoints, move, max_width: float) -> None:
+    """Add a Move's per-arm (dx, dy, dz, dw) to each setpoint's goal, the width kept in [0, max_width]."""
+    for sp, d in zip(setpoints, move.array):
+        goal = sp.goal
+        sp.set_goal([goal[k] + d[k] for k in range(3)], min(max_width, max(0.0, goal[3] + d[3])))
+
+
 def _clip_norm(v, limit):
     n = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
     return v if n <= limit else [x * limit / n for x in v]

@@ -7,6 +7,8 @@ at fixed arc lengths even when an initial condition moves the anchors.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 N_KEYPOINTS = 55
@@ -55,3 +57,28 @@ class LaceGeometry:
     def max_gap(self, starts, rots) -> float:
         ends = starts[:-1] + self.lengths[:-1, None] * rots[:-1, :, 2]
         return float(np.max(np.linalg.norm(ends - starts[1:], axis=1))) if len(starts) > 1 else 0.0
+
+
+def _universal(R_parent, direction):
+    """Angles (about parent x, then y) pointing a child link's z along `direction`."""
+    d = R_parent.T @ direction
+    beta = math.asin(max(-1.0, min(1.0, d[0])))
+    alpha = math.atan2(-d[1], d[2])
+    ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
+    Rx = np.array([[1, 0, 0], [0, ca, -sa], [0, sa, ca]])
+    Ry = np.array([[cb, 0, sb], [0, 1, 0], [-sb, 0, cb]])
+    return alpha, beta, R_parent @ Rx @ Ry
+
+
+def hanging_angles(R_anchor, n_links):
+    """Joint angles hanging a lace straight down from its anchor link's outer end,
+    the bend shared by the first two joints (each within the +-1 rad limits)."""
+    down = np.array([0.0, 0.0, -1.0])
+    mid = R_anchor[:, 2] + down
+    angles, R = [], R_anchor
+    for i, target in enumerate([mid / np.linalg.norm(mid), down] + [down] * (n_links - 3)):
+        if i >= n_links - 1:
+            break
+        a, b, R = _universal(R, target)
+        angles += [a, b]
+    return angles

@@ -14,6 +14,12 @@ def test_demo_stage1_prints_moves_and_success(capsys):
     assert "move  4" not in out
 
 
+def test_demo_on_mujoco_is_one_name_away(capsys):
+    assert main(["demo", "--backend", "mujoco", "--stage", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "mujoco" in out and "stage 1 (lift both laces): SUCCESS" in out
+
+
 def test_demo_renders_frames_and_gif(tmp_path, capsys):
     folder = tmp_path / "frames"
     assert main(["demo", "--stage", "1", "--render", str(folder), "--frame-every", "2.0"]) == 0

@@ -17,7 +17,8 @@ import pybullet as pb
 from pybullet_utils.bullet_client import BulletClient
 
 from lacectl.conditions import InitialCondition
-from lacectl.gripper_control import SetpointGenerator, SpatialPID
+from lacectl.gripper_control import SetpointGenerator, SpatialPID, set_move_goals
+from lacectl.lace_geometry import hanging_angles
 from lacectl.primitives import Move
 from lacectl.system import MoveResult, Observation, ShoeSystem, SystemInfo
 
@@ -44,31 +45,6 @@ def _quiet_client() -> BulletClient:
 
 def _rot_x(a):
     return pb.getQuaternionFromEuler([a, 0.0, 0.0])
-
-
-def _universal(R_parent, direction):
-    """Angles (about parent x, then y) pointing a child link's z along `direction`."""
-    d = R_parent.T @ direction
-    beta = math.asin(max(-1.0, min(1.0, d[0])))
-    alpha = math.atan2(-d[1], d[2])
-    ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
-    Rx = np.array([[1, 0, 0], [0, ca, -sa], [0, sa, ca]])
-    Ry = np.array([[cb, 0, sb], [0, 1, 0], [-sb, 0, cb]])
-    return alpha, beta, R_parent @ Rx @ Ry
-
-
-def hanging_angles(R_anchor, n_links):
-    """Joint angles hanging a lace straight down from its anchor link's outer end,
-    the bend shared by the first two joints (each within the +-1 rad limits)."""
-    down = np.array([0.0, 0.0, -1.0])
-    mid = R_anchor[:, 2] + down
-    angles, R = [], R_anchor
-    for i, target in enumerate([mid / np.linalg.norm(mid), down] + [down] * (n_links - 3)):
-        if i >= n_links - 1:
-            break
-        a, b, R = _universal(R, target)
-        angles += [a, b]
-    return angles
 
 
 class _Gripper:
@@ -233,11 +209,7 @@ class PyBulletShoeSystem(ShoeSystem):
         if not isinstance(move, Move):
             move = Move(move)
         wall = time.perf_counter()
-        maxw = self.scene.gripper.max_width
-        for gr, d in zip(self.grippers, move.array):
-            goal = gr.setpoint.goal
-            gr.setpoint.set_goal([goal[k] + d[k] for k in range(3)],
-                                 min(maxw, max(0.0, goal[3] + d[3])))
+        set_move_goals([gr.setpoint for gr in self.grippers], move, self.scene.gripper.max_width)
         res = self._run(self.scene.controller.move_time_limit, stop_when_settled=True, callback=callback)
         res.wall_time = time.perf_counter() - wall
         return res

@@ -1,0 +1,428 @@
+"""The shoe scene in MuJoCo, built from the same SceneConfig as every backend.
+
+Laces are chains of capsules, two hinges per link (x then y: no twist, no
+stretch); MuJoCo's parent filter keeps adjacent links from colliding, every
+other pair collides. Each lace's anchor link is a mocap body, so an initial
+condition moves it without touching the model. Grippers are floating bodies on
+three slides and three hinges; the thesis's spatial PID is MuJoCo's own PD
+actuators on those joints (integrated implicitly, see docs/scene-model.md), its
+small integral term and the setpoint generator run in Python every
+`controller.update_period`, so the physics runs `nstep` steps at a time in C.
+
+The model is compiled once; reset() restores it with mj_resetData and never
+rebuilds. Engine settings live in the scene's `backend: {mujoco: {...}}`.
+"""
+from __future__ import annotations
+
+import math
+import os
+import time
+
+os.environ.setdefault("MUJOCO_GL", "egl")   # offscreen rendering without a display
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from lacectl.conditions import InitialCondition  # noqa: E402
+from lacectl.gripper_control import SetpointGenerator, set_move_goals  # noqa: E402
+from lacectl.lace_geometry import hanging_angles  # noqa: E402
+from lacectl.primitives import Move  # noqa: E402
+from lacectl.scene import ConfigError  # noqa: E402
+from lacectl.system import MoveResult, Observation, ShoeSystem, SystemInfo  # noqa: E402
+
+SIDES = (-1.0, 1.0)           # left lace / gripper on -y, right on +y
+NAMES = ("left", "right")
+LACE_RGBA = ("0.85 0.2 0.15 1", "0.15 0.35 0.85 1")
+GRIPPER_RGBA = ("0.9 0.75 0.2 1", "0.2 0.75 0.4 1")
+# Engine settings unless the scene's `backend: {mujoco: {...}}` overrides them (docs/scene-model.md).
+ENGINE_DEFAULTS = {
+    "timestep": 0.005,           # s; None: the scene's sim.timestep (PyBullet's 1 ms)
+    "integrator": "implicitfast",
+    "cone": "pyramidal",
+    "solver": "Newton",
+    "tolerance": 1e-8,
+    "solref": [0.01, 1.0],       # contact time constant [s] and damping ratio
+    "solimp": [0.9, 0.95, 0.001],
+    "margin": 0.0,
+    "condim": 3,
+    "armature": 1e-4,            # kg m^2 on each lace hinge
+    "finger_kp": 4000.0,         # N/m, the original's finger PD
+    "finger_kd": 5.0,
+}
+WARNINGS = {mujoco.mjtWarning.mjWARN_BADQACC: "bad acceleration (unstable)",
+            mujoco.mjtWarning.mjWARN_BADQPOS: "bad position", mujoco.mjtWarning.mjWARN_BADQVEL: "bad velocity",
+            mujoco.mjtWarning.mjWARN_CONTACTFULL: "contact buffer full",
+            mujoco.mjtWarning.mjWARN_CNSTRFULL: "constraint buffer full"}
+
+
+def engine_settings(scene) -> dict:
+    extras = scene.backend.get("mujoco", {}) or {}
+    if not isinstance(extras, dict):
+        raise ConfigError(f"scene.backend.mujoco = {extras!r}: expected a mapping")
+    unknown = sorted(set(extras) - set(ENGINE_DEFAULTS))
+    if unknown:
+        raise ConfigError(f"scene.backend.mujoco: unknown setting {unknown[0]!r}; known: {sorted(ENGINE_DEFAULTS)}")
+    out = {**ENGINE_DEFAULTS, **extras}
+    if out["timestep"] is None:
+        out["timestep"] = scene.sim.timestep
+    if not (isinstance(out["timestep"], (int, float)) and 0 < out["timestep"] <= 0.01):
+        raise ConfigError(f"scene.backend.mujoco.timestep = {out['timestep']!r}: must be in (0, 0.01] s")
+    ratio = scene.controller.update_period / out["timestep"]
+    if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+        raise ConfigError(f"scene.backend.mujoco.timestep = {out['timestep']!r}: controller.update_period "
+                          f"{scene.controller.update_period} must be a whole number of timesteps")
+    if out["solref"][0] < 2 * out["timestep"]:
+        raise ConfigError(f"scene.backend.mujoco.solref = {list(out['solref'])!r}: the time constant must be "
+                          f">= 2 x timestep = {2 * out['timestep']}")
+    return out
+
+
+def _rpy_matrix(rpy):
+    """PyBullet's and ROS's convention: R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def _quat(R) -> np.ndarray:
+    q = np.empty(4)
+    mujoco.mju_mat2Quat(q, np.asarray(R, dtype=float).reshape(9))
+    return q
+
+
+def _v(x) -> str:
+    return " ".join(f"{float(v):.10g}" for v in np.ravel(x))
+
+
+def _anchor_rotation(side) -> np.ndarray:
+    """The anchor link's frame: z runs outwards along y (-y for the left lace)."""
+    a = -side * math.pi / 2
+    return np.array([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]])
+
+
+def scene_xml(scene, eng: dict) -> str:
+    """The MJCF model of `scene`. Static geoms (shoe, connector, anchors) collide only with moving ones."""
+    sh, la, co, g, c = scene.shoe, scene.lace, scene.connector, scene.gripper, scene.controller
+    static = 'contype="2" conaffinity="0"'
+    moving = 'contype="1" conaffinity="3"'
+    L, r = la.link_lengths, la.radius
+    rng = f'range="{-la.joint_limit:.10g} {la.joint_limit:.10g}"' if la.joint_limit < math.pi else 'limited="false"'
+
+    def lace(side, name, rgba):
+        R = _anchor_rotation(side)
+        head = (f'<body name="{name}_lace0" mocap="true" pos="{_v([0, side * la.anchor_y, la.anchor_z])}" '
+                f'quat="{_v(_quat(R))}"><geom name="{name}_lace0" type="capsule" fromto="0 0 0 0 0 {L[0]:.10g}" '
+                f'size="{r:.10g}" mass="{la.link_mass:.10g}" friction="{la.friction:.10g} 0.005 0.0001" '
+                f'rgba="{rgba}" {static}/>')
+        body, tail = head, "</body>"
+        for i in range(1, len(L)):
+            body += (f'<body name="{name}_lace{i}" pos="0 0 {L[i - 1]:.10g}">'
+                     f'<joint name="{name}_lace{i}_x" axis="1 0 0" {rng}/>'
+                     f'<joint name="{name}_lace{i}_y" axis="0 1 0" {rng}/>'
+                     f'<geom name="{name}_lace{i}" type="capsule" fromto="0 0 0 0 0 {L[i]:.10g}" size="{r:.10g}" '
+                     f'mass="{la.link_mass:.10g}" friction="{la.friction:.10g} 0.005 0.0001" rgba="{rgba}" {moving}/>')
+            tail += "</body>"
+        return body + tail
+
+    bx, by, bz = (0.5 * v for v in g.body_size)
+    fx, fy, fz = (0.5 * v for v in g.finger_size)
+    kx, ky, kz = (0.5 * v for v in g.block_size)
+    vf, vb = fx * fy * fz, kx * ky * kz
+
+    def gripper(name, position, rpy, rgba):
+        q = _v(_quat(_rpy_matrix(rpy)))
+        gc = 1 if c.gravity_compensation else 0
+        fingers = ""
+        for k, sign in enumerate((-1.0, 1.0)):
+            fingers += (
+                f'<body name="{name}_finger{k}" quat="{q}" gravcomp="{gc}">'
+                f'<joint name="{name}_finger{k}" type="slide" axis="{sign:g} 0 0" range="0 {0.5 * g.max_width:.10g}"/>'
+                f'<geom type="box" size="{_v([fx, fy, fz])}" pos="{_v([sign * fx, by + fy, 0])}" '
+                f'mass="{g.finger_mass * vf / (vf + vb):.10g}" rgba="0.3 0.3 0.3 1" friction="{g.friction:.10g} 0.005 0.0001" {moving}/>'
+                f'<geom type="box" size="{_v([kx, ky, kz])}" pos="{_v([sign * (kx - g.block_inset), by + 2 * fy - ky, 0])}" '
+                f'mass="{g.finger_mass * vb / (vf + vb):.10g}" rgba="0.3 0.3 0.3 1" friction="{g.friction:.10g} 0.005 0.0001" {moving}/>'
+                f'</body>')
+        joints = "".join(f'<joint name="{name}_{kind}{ax}" type="{"slide" if kind == "p" else "hinge"}" '
+                         f'axis="{_v(np.eye(3)[i])}" limited="false"/>'
+                         for kind in ("p", "r") for i, ax in enumerate("xyz"))
+        return (f'<body name="{name}_gripper" pos="{_v(position)}" gravcomp="{gc}">'
+                f'{joints}<site name="{name}_grip" quat="{q}"/>'
+                f'<geom type="box" size="{_v([bx, by, bz])}" quat="{q}" mass="{g.body_mass:.10g}" rgba="{rgba}" '
+                f'friction="{g.friction:.10g} 0.005 0.0001" {moving}/>'
+                f'{fingers}</body>')
+
+    def servo(joint, kp, kd, limit):
+        return (f'<general joint="{joint}" gainprm="{kp:.10g}" biastype="affine" biasprm="0 {-kp:.10g} {-kd:.10g}" '
+                f'forcelimited="true" forcerange="{-limit:.10g} {limit:.10g}"/>')
+
+    actuators = ""
+    for name in NAMES:
+        for ax in "xyz":
+            actuators += servo(f"{name}_p{ax}", c.kp, c.kd, c.force_limit)
+        for ax in "xyz":
+            actuators += servo(f"{name}_r{ax}", c.kp_rot, c.kd_rot, c.torque_limit)
+        for k in (0, 1):
+            actuators += servo(f"{name}_finger{k}", eng["finger_kp"], eng["finger_kd"], c.finger_force_limit)
+    gpos = (g.left_position, g.right_position)
+    grpy = (g.left_rpy, g.right_rpy)
+    return f"""<mujoco model="lacectl-shoe">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="{eng['timestep']:.10g}" gravity="0 0 {scene.sim.gravity:.10g}" integrator="{eng['integrator']}"
+          cone="{eng['cone']}" solver="{eng['solver']}" iterations="{scene.sim.solver_iterations}"
+          tolerance="{eng['tolerance']:.10g}"/>
+  <size memory="64M"/>
+  <asset><texture type="skybox" builtin="flat" rgb1="1 1 1" rgb2="1 1 1" width="8" height="8"/></asset>
+  <visual><global offwidth="1280" offheight="960"/><headlight ambient="0.4 0.4 0.4" diffuse="0.6 0.6 0.6"/></visual>
+  <default>
+    <geom condim="{int(eng['condim'])}" solref="{_v(eng['solref'])}" solimp="{_v(eng['solimp'])}" margin="{eng['margin']:.10g}"/>
+    <joint damping="{la.joint_damping:.10g}" armature="{eng['armature']:.10g}"/>
+  </default>
+  <worldbody>
+    <light pos="1 0.5 2" dir="-0.4 -0.2 -1" directional="true"/>
+    <geom name="shoe" type="cylinder" size="{sh.radius:.10g} {0.5 * sh.length:.10g}" pos="{_v(sh.center)}"
+          euler="0 {math.pi / 2:.10g} 0" friction="{sh.friction:.10g} 0.005 0.0001" rgba="0.55 0.4 0.25 1" {static}/>
+    <geom name="connector" type="cylinder" size="{co.radius:.10g} {la.anchor_y:.10g}" pos="0 0 {la.anchor_z:.10g}"
+          euler="{math.pi / 2:.10g} 0 0" friction="{co.friction:.10g} 0.005 0.0001" rgba="0.6 0.6 0.6 1" {static}/>
+    {''.join(lace(s, n, rgba) for s, n, rgba in zip(SIDES, NAMES, LACE_RGBA))}
+    {''.join(gripper(n, p, q, rgba) for n, p, q, rgba in zip(NAMES, gpos, grpy, GRIPPER_RGBA))}
+  </worldbody>
+  <contact>{''.join(f'<exclude body1="{n}_finger0" body2="{n}_finger1"/>' for n in NAMES)}</contact>
+  <actuator>{actuators}</actuator>
+</mujoco>"""
+
+
+class MuJoCoShoeSystem(ShoeSystem):
+    """ShoeSystem on MuJoCo. `scene.backend['mujoco']` may override ENGINE_DEFAULTS."""
+
+    def __init__(self, scene):
+        super().__init__(scene)
+        self.engine = engine_settings(scene)
+        self.dt = float(self.engine["timestep"])
+        self.model = mujoco.MjModel.from_xml_string(scene_xml(scene, self.engine))
+        # a bad acceleration leaves the state as it is (reported as divergence), not silently reset
+        self.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+        self.data = mujoco.MjData(self.model)
+        self._index()
+        self._renderers = {}
+        self._time = 0.0
+        self.reset()
+
+    def _index(self):
+        m = self.model
+        bid = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n)  # noqa: E731
+        jadr = lambda n: m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)]  # noqa: E731
+        dadr = lambda n: m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)]  # noqa: E731
+        n = len(self.scene.lace.link_lengths)
+        self._lace_bodies = [np.array([bid(f"{s}_lace{i}") for i in range(n)]) for s in NAMES]
+        self._mocap = [m.body_mocapid[b[0]] for b in self._lace_bodies]
+        self._lace_qpos = [np.array([jadr(f"{s}_lace{i}_{a}") for i in range(1, n) for a in "xy"], dtype=int)
+                           for s in NAMES]
+        self._grip_qpos = [np.array([jadr(f"{s}_{k}{a}") for k in "pr" for a in "xyz"]) for s in NAMES]
+        self._grip_qpos = np.array(self._grip_qpos)
+        self._grip_dof = np.array([[dadr(f"{s}_p{a}") for a in "xyz"] for s in NAMES])
+        self._finger_qpos = [np.array([jadr(f"{s}_finger{k}") for k in (0, 1)]) for s in NAMES]
+        self._sites = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{s}_grip") for s in NAMES]
+        self._ctrl = [np.arange(8 * a, 8 * a + 8) for a in (0, 1)]   # px py pz rx ry rz finger0 finger1
+        grippers = [bid(f"{s}_gripper") for s in NAMES]
+        self._watched = np.concatenate([grippers] + [b[1:] for b in self._lace_bodies])
+        self._watched_names = [f"{s} gripper" for s in NAMES] + [f"{s} lace link {i}" for s in NAMES
+                                                                  for i in range(1, n)]
+        c = self.scene.controller
+        self._ki_over_kp = np.array([c.ki / c.kp if c.kp else 0.0] * 3 + [c.ki_rot / c.kp_rot if c.kp_rot else 0.0] * 3)
+        # geom -> 1 + 2 * part + side: part 0 gripper, 1 lace; 0 for shoe and connector
+        owner = np.zeros(m.ngeom, dtype=int)
+        for gi in range(m.ngeom):
+            b = m.geom_bodyid[gi]
+            for side in (0, 1):
+                if b in self._lace_bodies[side]:
+                    owner[gi] = 3 + side
+                elif b == grippers[side] or m.body_parentid[b] == grippers[side]:
+                    owner[gi] = 1 + side
+        self._geom_owner = owner
+        self._start = [np.asarray(p, dtype=float) for p in (self.scene.gripper.left_position,
+                                                           self.scene.gripper.right_position)]
+        self._start_xyz = np.array(self._start)
+        self._grip_R = [_rpy_matrix(r) for r in (self.scene.gripper.left_rpy, self.scene.gripper.right_rpy)]
+        self._spec = mujoco.mjtState.mjSTATE_INTEGRATION
+
+    # --- ShoeSystem ----------------------------------------------------------------
+    @property
+    def info(self) -> SystemInfo:
+        return SystemInfo("mujoco", mujoco.__version__, self.dt,
+                          extras={k: v for k, v in self.engine.items() if k != "timestep"})
+
+    def reset(self, ic: InitialCondition | None = None) -> Observation:
+        m, d, la = self.model, self.data, self.scene.lace
+        ic = InitialCondition.nominal() if ic is None else ic
+        if not isinstance(ic, InitialCondition):
+            raise TypeError(f"ic = {ic!r}: expected an InitialCondition or None")
+        mujoco.mj_resetData(m, d)
+        for side, mocap, qadr, off in zip(SIDES, self._mocap, self._lace_qpos, ic.offsets):
+            R = _rpy_matrix(off[3:]) @ _anchor_rotation(side)
+            d.mocap_pos[mocap] = np.array([0.0, side * la.anchor_y, la.anchor_z]) + off[:3]
+            d.mocap_quat[mocap] = _quat(R)
+            d.qpos[qadr] = hanging_angles(R, len(la.link_lengths))
+        w = self.scene.gripper.start_width
+        self.setpoints = []
+        for arm in (0, 1):
+            d.qpos[self._finger_qpos[arm]] = 0.5 * w
+            self.setpoints.append(SetpointGenerator(self.scene.controller, self._start[arm], w))
+        self.integrals = np.zeros((2, 6))
+        self._apply_controls(integrate=False)
+        mujoco.mj_forward(m, d)
+        self._time = 0.0
+        if self.scene.sim.settle_time > 0:
+            self._run(self.scene.sim.settle_time, stop_when_settled=False)
+        self._time = 0.0
+        return self.observe()
+
+    def _apply_controls(self, integrate=True):
+        """Setpoints into the PD actuators' targets, plus the PID's integral term as a target offset."""
+        d = self.data
+        sp = np.array([g.current for g in self.setpoints])              # (2, 4)
+        target = sp[:, :3] - self._start_xyz
+        if integrate:
+            err = -d.qpos[self._grip_qpos]                              # (2, 6): rotations held at 0
+            err[:, :3] += target
+            self.integrals += err * self.scene.controller.update_period
+        ctrl = np.empty((2, 8))
+        ctrl[:, :6] = self.integrals * self._ki_over_kp
+        ctrl[:, :3] += target
+        ctrl[:, 6:] = 0.5 * sp[:, 3:4]
+        d.ctrl[:] = ctrl.reshape(-1)
+
+    def move(self, move: Move, callback=None) -> MoveResult:
+        if not isinstance(move, Move):
+            move = Move(move)
+        wall = time.perf_counter()
+        set_move_goals(self.setpoints, move, self.scene.gripper.max_width)
+        res = self._run(self.scene.controller.move_time_limit, stop_when_settled=True, callback=callback)
+        res.wall_time = time.perf_counter() - wall
+        return res
+
+    def _run(self, duration, stop_when_settled, callback=None):
+        """Step the physics for up to `duration` sim seconds, the controllers every update period."""
+        m, d, cfg = self.model, self.data, self.scene.controller
+        per_update = max(1, int(round(cfg.update_period / self.dt)))
+        n_updates = int(math.ceil(round(duration / self.dt) / per_update))
+        settle2 = cfg.settle_speed ** 2
+        max_contacts, t0, interval = 0, self._time, per_update * self.dt
+        self._last_x = self.data.xpos[self._watched]
+        for k in range(n_updates):
+            for sp in self.setpoints:
+                sp.update()
+            self._apply_controls()
+            if callback is not None:
+                callback(self)
+            if k:
+                max_contacts = max(max_contacts, int(d.ncon))
+                reason = self._runaway(interval)
+                if reason:
+                    return MoveResult(False, True, reason, self._time - t0, max_contacts)
+                if stop_when_settled and all(sp.reached for sp in self.setpoints):
+                    v = d.qvel[self._grip_dof]
+                    if (v * v).sum(axis=1).max() < settle2:
+                        reason = self._divergence()
+                        if reason:
+                            return MoveResult(False, True, reason, self._time - t0, max_contacts)
+                        return MoveResult(True, False, "settled", self._time - t0, max_contacts)
+            mujoco.mj_step(m, d, nstep=per_update)
+            self._time += per_update * self.dt
+        reason = self._divergence()
+        if reason:
+            return MoveResult(False, True, reason, self._time - t0, max_contacts)
+        return MoveResult(False, False, "time limit: grippers still moving", self._time - t0, max_contacts)
+
+    def _runaway(self, interval: float) -> str:
+        """Every update, cheaply: watched bodies' average speed over the last `interval` s below
+        sim.max_speed. NaN fails the comparison too, and a reset after a MuJoCo warning is a jump."""
+        x = self.data.xpos[self._watched]
+        if self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number:
+            return self._divergence()
+        dx = x - self._last_x
+        step = np.einsum("ij,ij->i", dx, dx)
+        self._last_x = x
+        worst = step.max()
+        if worst < (self.scene.sim.max_speed * interval) ** 2:
+            return ""
+        return self._divergence() or (f"{self._watched_names[int(np.argmax(step))]} diverged: "
+                                      f"speed {math.sqrt(worst) / interval:.3g} m/s")
+
+    def _divergence(self) -> str:
+        """MuJoCo's own warnings, a finite state, links still joined (what a run ends on)."""
+        d = self.data
+        for w, what in WARNINGS.items():
+            if d.warning[w].number:
+                return f"MuJoCo warning: {what} (at dof {d.warning[w].lastinfo})"
+        if not math.isfinite(float(d.qvel @ d.qvel) + float(d.qpos @ d.qpos)):
+            return "state is not finite"
+        return self.lace_defect()
+
+    def lace_links(self, lace):
+        b = self._lace_bodies[0 if lace == "left" else 1]
+        return self.data.xpos[b].copy(), self.data.xmat[b].reshape(-1, 3, 3).copy()
+
+    def gripper_state(self):
+        d = self.data
+        pos = np.array([d.site_xpos[s] for s in self._sites])
+        rot = np.array([d.site_xmat[s].reshape(3, 3) for s in self._sites])
+        widths = np.array([d.qpos[f].sum() for f in self._finger_qpos])
+        targets = np.array([sp.goal for sp in self.setpoints])
+        return pos, rot, widths, targets
+
+    def contacts(self) -> int:
+        return int(self.data.ncon)
+
+    def gripper_lace_contacts(self):
+        out = np.zeros((2, 2), dtype=bool)
+        n = self.data.ncon
+        if n:
+            owners = self._geom_owner[self.data.contact.geom[:n]]
+            for a, b in owners:
+                lo, hi = min(a, b), max(a, b)
+                if lo in (1, 2) and hi in (3, 4):
+                    out[lo - 1, hi - 3] = True
+        return out
+
+    def sim_time(self) -> float:
+        return self._time
+
+    def save_state(self):
+        """A branch point: MuJoCo's whole integration state (warm start included) and the controllers',
+        so a restore continues bitwise as the run that went on from here."""
+        state = np.empty(mujoco.mj_stateSize(self.model, self._spec))
+        mujoco.mj_getState(self.model, self.data, state, self._spec)
+        return (state, self._time, [sp.state() for sp in self.setpoints], self.integrals.copy())
+
+    def restore_state(self, state) -> None:
+        s, t, sps, integrals = state
+        mujoco.mj_setState(self.model, self.data, s, self._spec)
+        mujoco.mj_forward(self.model, self.data)
+        self._time = t
+        for sp, st in zip(self.setpoints, sps):
+            sp.set_state(st)
+        self.integrals = integrals.copy()
+
+    def render(self, width=640, height=480, camera=None) -> np.ndarray:
+        cam = {"target": [0.0, 0.0, 0.2], "distance": 1.45, "yaw": 60.0, "pitch": -15.0}
+        cam.update(camera or {})
+        key = (width, height)
+        if key not in self._renderers:
+            try:
+                self._renderers[key] = mujoco.Renderer(self.model, height, width)
+            except Exception as e:   # no OpenGL context: say which setting to change
+                raise RuntimeError(f"MuJoCo cannot render offscreen (MUJOCO_GL={os.environ.get('MUJOCO_GL')!r}): "
+                                   f"{e}; try MUJOCO_GL=egl or osmesa") from e
+        v = mujoco.MjvCamera()
+        v.lookat[:] = cam["target"]
+        v.distance, v.azimuth, v.elevation = cam["distance"], cam["yaw"] + 90.0, cam["pitch"]  # PyBullet's yaw
+        r = self._renderers[key]
+        r.update_scene(self.data, camera=v)
+        return r.render().copy()
+
+    def close(self) -> None:
+        for r in self._renderers.values():
+            r.close()
+        self._renderers = {}

@@ -1,0 +1,198 @@
+"""What every ShoeSystem backend must do, with its real physics and short rollouts.
+
+Parametrized over `lacectl.available_backends()`; see docs/writing-a-backend.md.
+"""
+import numpy as np
+import pytest
+
+import lacectl
+from lacectl import Move, SceneConfig, load_condition_set
+from lacectl.lace_geometry import KEYPOINT_SPACING
+from lacectl.primitives import MoveError
+from lacectl.rollout import rollout
+from lacectl.system import ShoeSystem, SystemInfo
+
+
+def arc_spacing(keypoints):
+    return np.linalg.norm(np.diff(keypoints, axis=0), axis=1)
+
+
+def test_registered_and_describes_itself(system, backend):
+    assert isinstance(system, ShoeSystem)
+    info = system.info
+    assert isinstance(info, SystemInfo) and info.backend == backend
+    assert info.version and 0 < info.timestep <= 0.01
+
+
+def test_observation_layout(system):
+    obs = system.reset()
+    assert obs.y.shape == (183,) and obs.keypoints.shape == (55, 3)
+    assert obs.gripper_positions.shape == (2, 3) and obs.gripper_rotations.shape == (2, 3, 3)
+    assert obs.widths.shape == (2,) and obs.targets.shape == (2, 4)
+    np.testing.assert_allclose(obs.y[:165], obs.keypoints.reshape(-1))
+    for arm, at in ((0, 165), (1, 174)):
+        np.testing.assert_allclose(obs.y[at:at + 3], obs.gripper_positions[arm])
+        np.testing.assert_allclose(obs.y[at + 3:at + 9], np.r_[obs.gripper_rotations[arm][:, 0],
+                                                             obs.gripper_rotations[arm][:, 1]])
+        R = obs.gripper_rotations[arm]
+        np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-6)
+    # keypoints run left tip (y < 0, low) -> shoe -> right tip (y > 0, low)
+    assert obs.keypoints[0, 1] < -0.1 and obs.keypoints[-1, 1] > 0.1
+    assert obs.keypoints[0, 2] < -0.5 and obs.keypoints[27, 2] == pytest.approx(0.6, abs=1e-3)
+    # the grippers start where the scene puts them, at its start width and roll
+    g = SceneConfig().gripper
+    np.testing.assert_allclose(obs.gripper_positions, [g.left_position, g.right_position], atol=2e-3)
+    np.testing.assert_allclose(obs.widths, g.start_width, atol=1e-3)
+    assert obs.gripper_rotations[0][1, 1] == pytest.approx(np.cos(g.left_rpy[0]), abs=0.01)
+    assert obs.time == 0.0 and obs.contacts >= 0
+
+
+def test_keypoints_are_5cm_apart_along_the_lace(system):
+    d = arc_spacing(system.reset().keypoints)
+    # straight stretches are exactly 5 cm; across a bend a chord is a little shorter
+    assert np.all(d <= KEYPOINT_SPACING + 1e-6)
+    assert np.median(d) == pytest.approx(KEYPOINT_SPACING, abs=1e-6)
+    assert np.all(d > 0.045)
+
+
+def test_point_on_lace(system):
+    system.reset()
+    f0 = system.point_on_lace("left", 0.0)
+    np.testing.assert_allclose(f0.position, [0, -0.06, 0.6], atol=1e-6)
+    np.testing.assert_allclose(f0.rotation[:, 2], [0, -1, 0], atol=1e-6)  # runs outwards
+    assert system.point_on_lace("right", 1.3).position[2] < -0.5
+    with pytest.raises(ValueError, match="s = 1.5"):
+        system.point_on_lace("left", 1.5)
+    with pytest.raises(ValueError, match="lace = 'middle'"):
+        system.point_on_lace("middle", 0.1)
+
+
+def test_gripper_tracks_a_commanded_displacement(system):
+    start = system.reset().gripper_positions
+    res = system.move(Move.from_arms([0.0, -0.05, 0.08, 0.02], [0.03, 0.02, -0.04, 0.0]))
+    assert res.settled and not res.diverged and res.wall_time > 0
+    obs = system.observe()
+    np.testing.assert_allclose(obs.gripper_positions - start, [[0, -0.05, 0.08], [0.03, 0.02, -0.04]], atol=0.002)
+    np.testing.assert_allclose(obs.widths, [0.03, 0.01], atol=0.002)
+    np.testing.assert_allclose(obs.targets[:, 3], [0.03, 0.01])
+    # 8 cm at 0.06 m/s on the leading axis: the setpoint's speed limit shows in the duration
+    assert 0.08 / 0.06 < res.duration < 0.08 / 0.06 + 1.0
+    assert obs.time == pytest.approx(res.duration)
+    # the rotation is held
+    np.testing.assert_allclose(obs.gripper_rotations, system.reset().gripper_rotations, atol=0.01)
+
+
+def test_lace_length_kept_while_grippers_push_it(system, demo):
+    traj = rollout(system, demo.policy(1), load_condition_set("benchmark")[0], stage_ends=demo.stage_ends(1))
+    assert max(traj.contacts) > 0          # the grippers did touch the laces
+    for obs in traj.observations:
+        assert np.all(arc_spacing(obs.keypoints) <= KEYPOINT_SPACING + 1e-4)
+    assert system.lace_defect() == ""
+
+
+def test_stage1_succeeds_from_nominal(system, demo):
+    traj = rollout(system, demo.policy(1), None, stage_ends=demo.stage_ends(1))
+    assert traj.success == {1: True}, traj.failure
+    assert all(traj.settled)
+    assert traj.observations[-1].gripper_positions[:, 2].min() > 0.6
+    assert system.gripper_lace_contacts().tolist() == [[True, False], [False, True]]
+
+
+def test_stage1_as_seven_sparse_moves_also_lifts_both_laces(system, backend):
+    traj = lacectl.run_demonstration(system, f"{backend}-open-loop-sparse7", stage=1)
+    assert len(traj.moves) == 7 and traj.success == {1: True}, traj.failure
+
+
+def test_stage1_check_fails_when_the_grippers_miss(system):
+    miss = lacectl.OpenLoopPolicy([Move.from_arms([0, 0, 0.1, 0], [0, 0, 0.1, 0])])
+    traj = rollout(system, miss, None, stage_ends={1: 1})
+    assert traj.success == {1: False} and "does not touch" in traj.failure
+    assert not system.gripper_lace_contacts().any()
+
+
+def test_reset_gives_bitwise_the_rollout_of_a_fresh_system(system, demo, backend):
+    ic = load_condition_set("benchmark")[3]
+    policy = demo.policy(1).truncated(3)
+    rollout(system, policy, load_condition_set("benchmark")[5])    # dirty it
+    again = rollout(system, policy, ic).y
+    with lacectl.make_system(backend) as fresh:
+        first = rollout(fresh, policy, ic).y
+    assert np.array_equal(first, again)
+
+
+def test_save_and_restore_state(system):
+    system.reset(load_condition_set("benchmark")[1])
+    m = Move.from_arms([0.0, 0.05, -0.02, 0], [0.0, -0.05, -0.02, 0])
+    system.move(m)
+    saved, t = system.save_state(), system.sim_time()
+    system.move(m)
+    went_on = system.observe()
+    assert went_on.contacts > 0                 # a state with contacts in it
+    system.restore_state(saved)
+    assert system.sim_time() == t
+    system.move(m)
+    b = system.observe().y
+    system.restore_state(saved)
+    system.move(m)
+    assert np.array_equal(system.observe().y, b)   # branches from one state agree bitwise
+    # and with the run that went on, to within the contact solver's warm start
+    assert np.abs(b - went_on.y).max() < 1e-3
+
+
+def test_initial_conditions_move_the_laces(system):
+    nominal = system.reset().keypoints
+    ic = load_condition_set("benchmark")[2]
+    perturbed = system.reset(ic).keypoints
+    assert 0.005 < np.abs(perturbed - nominal).max() < 0.3
+    # the anchors moved by the sampled translation
+    np.testing.assert_allclose(system.point_on_lace("left", 0.0).position,
+                               np.array([0, -0.06, 0.6]) + ic.offsets[0, :3], atol=1e-6)
+    np.testing.assert_allclose(system.point_on_lace("right", 0.0).position,
+                               np.array([0, 0.06, 0.6]) + ic.offsets[1, :3], atol=1e-6)
+
+
+def test_bad_input_is_refused_with_its_value(system):
+    system.reset()
+    with pytest.raises(MoveError, match="non-finite"):
+        system.move(np.full(8, np.nan))
+    with pytest.raises(MoveError, match=r"shape \(2, 4\) or \(8,\), got \(3,\)"):
+        system.move(np.zeros(3))
+    with pytest.raises(MoveError, match="left dz = 0.9"):
+        system.move(Move.from_arms([0, 0, 0.9, 0], [0, 0, 0, 0]))
+    with pytest.raises(TypeError, match="expected an InitialCondition"):
+        system.reset("condition 3")
+    assert system.observe().time == 0.0          # nothing ran
+
+
+def test_a_diverging_simulation_is_a_failed_rollout(backend):
+    scene = SceneConfig()
+    scene.controller.kp = 1e8               # position gain far past any timestep's stability limit
+    scene.controller.force_limit = 1e12
+    with lacectl.make_system(backend, scene) as s:
+        move = Move.from_arms([0, 0, 0.05, 0], [0, 0, 0.05, 0])
+        traj = rollout(s, lacectl.OpenLoopPolicy([move] * 3), None, stage_ends={1: 3})
+    assert "diverged" in traj.failure and traj.failure.startswith("move 0")
+    assert traj.success == {1: False}
+
+
+def test_invalid_move_from_a_policy_ends_the_rollout(system):
+    class Bad:
+        def reset(self, obs, system):
+            pass
+
+        def act(self, obs, t, system):
+            return np.full(8, np.nan)
+    traj = rollout(system, Bad(), None, n_moves=2)
+    assert "invalid move" in traj.failure and traj.moves == []
+
+
+def test_render_shows_the_scene(system):
+    system.reset()
+    img = system.render(160, 120)
+    assert img.shape == (120, 160, 3) and img.dtype == np.uint8
+    assert (img.reshape(-1, 3).std(axis=0) > 10).all()
+    # the laces (red left, blue right) are in the picture, red on the left as the camera looks
+    red = (img[..., 0] > 150) & (img[..., 1] < 90) & (img[..., 2] < 90)
+    blue = (img[..., 2] > 150) & (img[..., 0] < 90)
+    assert red.sum() > 20 and blue.sum() > 20
+    assert np.argwhere(red)[:, 1].mean() < np.argwhere(blue)[:, 1].mean()

@@ -1,0 +1,66 @@
+"""What is particular to the MuJoCo backend (the shared behaviour is in tests/conformance/)."""
+import mujoco
+import numpy as np
+import pytest
+
+import lacectl
+from lacectl import ConfigError, Move, SceneConfig
+from lacectl.rollout import rollout
+
+
+def test_the_model_is_built_from_the_scene():
+    scene = SceneConfig()
+    scene.lace.link_lengths = tuple([0.05] * 30)
+    scene.backend = {"mujoco": {"cone": "elliptic", "timestep": 0.0025}}
+    with lacectl.make_system("mujoco", scene) as s:
+        m = s.model
+        assert m.opt.timestep == 0.0025 and m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+        assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+        # per lace: 29 links with two hinges each; per gripper: 3 slides, 3 hinges, 2 fingers
+        assert m.nv == 2 * 29 * 2 + 2 * 8
+        assert s.lace_links("left")[0].shape == (30, 3)
+        assert s.info.extras["cone"] == "elliptic"
+        obs = s.observe()
+        assert obs.keypoints.shape == (55, 3)
+
+
+def test_adjacent_links_never_collide_but_others_do():
+    with lacectl.make_system("mujoco") as s:
+        m = s.model
+        b = s._lace_bodies[0]
+        assert m.body_parentid[b[2]] == b[1]     # parent filter: a chain of bodies
+        assert not (m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_FILTERPARENT)
+        g = [m.body_geomadr[i] for i in b]
+        assert all(m.geom_contype[g[i]] & m.geom_conaffinity[g[j]] for i in range(1, 5) for j in range(1, 5))
+        # left and right laces collide with each other
+        gr = m.body_geomadr[s._lace_bodies[1][3]]
+        assert m.geom_contype[g[3]] & m.geom_conaffinity[gr]
+
+
+@pytest.mark.parametrize("settings, message", [
+    ({"friction_model": "x"}, "unknown setting 'friction_model'"),
+    ({"timestep": 0.02}, r"timestep = 0.02: must be in \(0, 0.01\]"),
+    ({"timestep": 0.003}, "whole number of timesteps"),
+    ({"solref": [0.004, 1.0]}, "time constant must be >= 2 x timestep"),
+    ("fast", "expected a mapping"),
+])
+def test_bad_engine_settings_are_named(settings, message):
+    with pytest.raises(ConfigError, match=message):
+        lacectl.make_system("mujoco", SceneConfig(backend={"mujoco": settings}))
+
+
+def test_mujoco_warnings_are_reported_as_divergence():
+    scene = SceneConfig()
+    scene.controller.kp, scene.controller.force_limit = 1e10, 1e14
+    with lacectl.make_system("mujoco", scene) as s:
+        traj = rollout(s, lacectl.OpenLoopPolicy([Move.from_arms([0, 0, 0.05, 0], [0, 0, 0.05, 0])]),
+                       None, stage_ends={1: 1})
+    assert "MuJoCo warning: bad acceleration" in traj.failure
+
+
+def test_same_policy_runs_on_both_backends_by_name():
+    """One name changes the physics: the same closed-loop policy and conditions through evaluate."""
+    from lacectl.evaluation import evaluate
+    out = {b: evaluate("closed-loop", 2, backend=b, executor="serial") for b in ("pybullet", "mujoco")}
+    assert all(r.successes() == 2 for r in out.values())
+    assert np.isfinite([e.final_cost for e in out["mujoco"].episodes]).all()
