@@ -1,10 +1,11 @@
-"""Simulator speed on one core (thesis section 2.4 analog).
+"""Simulator speed on one core, every backend in the same run (thesis section 2.4 analog).
 
-Measures the real-time factor over stage 1 and over the full 12-move
-demonstration, the wall time of one stage-1 episode including reset, and the
-contacts over time during the full demonstration. Prints the figures and writes
-benchmarks/results/sim_rate_<backend>.json and contacts_<backend>.png.
-Usage: python benchmarks/sim_rate.py [--backend pybullet] [--episodes 5]
+Per backend: the real-time factor over stage 1 and over the full 12-move
+demonstration, the wall time of one stage-1 episode including reset, and, over
+the full demonstration, contacts and simulator rate per 5 ms control update
+(thesis Fig. 2-3). Prints the figures and writes benchmarks/results/sim_rate.json,
+contacts.png and rate_vs_contacts.png.
+Usage: python benchmarks/sim_rate.py [--backend pybullet mujoco] [--episodes 5]
 """
 import argparse
 import json
@@ -13,65 +14,88 @@ import platform
 import time
 from pathlib import Path
 
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np
 
-import lacectl  # noqa: E402
-from lacectl.demonstration import Demonstration  # noqa: E402
+import lacectl
+from lacectl.demonstration import Demonstration
+from lacectl.plots import pyplot, save
 
 ap = argparse.ArgumentParser()
-ap.add_argument("--backend", default="pybullet")
+ap.add_argument("--backend", nargs="+", default=sorted(lacectl.available_backends()))
 ap.add_argument("--episodes", type=int, default=5)
 args = ap.parse_args()
 if hasattr(os, "sched_setaffinity"):
     os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})   # one core
 
-demo = Demonstration.load(f"{args.backend}-open-loop")
-t = time.perf_counter()
-system = lacectl.make_system(args.backend)
-build = time.perf_counter() - t
-results = {"backend": args.backend, "machine": platform.processor() or platform.machine(),
-           "timestep": system.info.timestep, "build_s": build}
 
-
-def rtf(stage):
-    traj = lacectl.run_demonstration(system, demo, stage=stage)
-    sim, wall = sum(traj.sim_time), sum(traj.wall_time)
-    return {"sim_s": sim, "wall_s": wall, "real_time_factor": sim / wall, "success": traj.success}
-
-
-results["stage1"] = rtf(1)
-results["full_demo"] = rtf("all")
-
-conds = lacectl.load_condition_set("benchmark")[: args.episodes]
-walls = []
-for ic in conds:
+def measure(backend: str) -> dict:
+    demo = Demonstration.load(f"{backend}-open-loop")
     t = time.perf_counter()
-    lacectl.run_demonstration(system, demo, ic, stage=1)
-    walls.append(time.perf_counter() - t)
-results["stage1_episode_wall_s"] = {"mean": sum(walls) / len(walls), "max": max(walls), "episodes": len(walls)}
+    system = lacectl.make_system(backend)
+    out = {"version": system.info.version, "timestep": system.info.timestep, "build_s": time.perf_counter() - t}
+    for key, stage in (("stage1", 1), ("full_demo", "all")):
+        best = None
+        for _ in range(3):      # best of three: the machine's other work only ever slows a run down
+            traj = lacectl.run_demonstration(system, demo, stage=stage)
+            sim, wall = sum(traj.sim_time), sum(traj.wall_time)
+            if best is None or wall < best["wall_s"]:
+                best = {"sim_s": sim, "wall_s": wall, "real_time_factor": sim / wall,
+                        "success": {str(k): v for k, v in traj.success.items()}}
+        out[key] = best
+    walls = []
+    for ic in lacectl.load_condition_set("benchmark")[: args.episodes]:
+        t = time.perf_counter()
+        lacectl.run_demonstration(system, demo, ic, stage=1)
+        walls.append(time.perf_counter() - t)
+    out["stage1_episode_wall_s"] = {"mean": float(np.mean(walls)), "max": max(walls), "episodes": len(walls)}
+    series = []
+    lacectl.run_demonstration(system, demo, stage="all",
+                              callback=lambda s: series.append((s.sim_time(), s.contacts(), time.perf_counter())))
+    a = np.array(series)
+    dt_sim, dt_wall = np.diff(a[:, 0]), np.diff(a[:, 2])
+    keep = dt_sim > 0                                  # not across move boundaries
+    rate, contacts = dt_sim[keep] / dt_wall[keep], a[1:, 1][keep]
+    by = {int(c): float(np.median(rate[contacts == c])) for c in np.unique(contacts) if (contacts == c).sum() >= 20}
+    out["contacts"] = {"max": int(a[:, 1].max()), "mean": float(a[:, 1].mean()),
+                       "median_rate_by_contacts": by, "series": a[:, :2].tolist()}
+    system.close()
+    return out
 
-series = []
-lacectl.run_demonstration(system, demo, stage="all", callback=lambda s: series.append((s.sim_time(), s.contacts())))
-results["contacts"] = {"max": max(c for _, c in series),
-                       "mean": sum(c for _, c in series) / len(series)}
+
+results = {"machine": platform.processor() or platform.machine(), "one_core": True, "backends": {}}
+for b in args.backend:
+    results["backends"][b] = r = measure(b)
+    print(f"{b} {r['version']}, timestep {r['timestep']} s, one core")
+    print(f"  stage 1:   {r['stage1']['sim_s']:.1f} s sim in {r['stage1']['wall_s']:.2f} s wall "
+          f"= {r['stage1']['real_time_factor']:.1f}x real time")
+    print(f"  full demo: {r['full_demo']['sim_s']:.1f} s sim in {r['full_demo']['wall_s']:.2f} s wall "
+          f"= {r['full_demo']['real_time_factor']:.1f}x real time, success {r['full_demo']['success']}")
+    print(f"  one stage-1 episode incl. reset: {r['stage1_episode_wall_s']['mean']:.2f} s mean, "
+          f"{r['stage1_episode_wall_s']['max']:.2f} s max over {args.episodes}")
+    print(f"  contacts over the full demo: max {r['contacts']['max']}, mean {r['contacts']['mean']:.1f}", flush=True)
+B = results["backends"]
+if {"pybullet", "mujoco"} <= set(B):
+    ratio = B["mujoco"]["full_demo"]["real_time_factor"] / B["pybullet"]["full_demo"]["real_time_factor"]
+    results["mujoco_over_pybullet_full_demo"] = ratio
+    print(f"MuJoCo / PyBullet, full demo: {ratio:.1f}x (targets: MuJoCo >= 35x real time, >= 10x PyBullet)")
 
 out = Path(__file__).parent / "results"
 out.mkdir(exist_ok=True)
-(out / f"sim_rate_{args.backend}.json").write_text(json.dumps(results, indent=1, default=str))
+(out / "sim_rate.json").write_text(json.dumps(results, indent=1))
+plt = pyplot()
 fig, ax = plt.subplots(figsize=(7, 3))
-ax.plot([t for t, _ in series], [c for _, c in series], lw=1)
-ax.set(xlabel="sim time [s]", ylabel="contacts", title=f"Contacts during the full demonstration ({args.backend})")
-fig.tight_layout()
-fig.savefig(out / f"contacts_{args.backend}.png", dpi=120)
-
-print(f"backend {args.backend}, timestep {results['timestep']} s, one core")
-print(f"  stage 1:   {results['stage1']['sim_s']:.1f} s sim in {results['stage1']['wall_s']:.2f} s wall "
-      f"= {results['stage1']['real_time_factor']:.1f}x real time")
-print(f"  full demo: {results['full_demo']['sim_s']:.1f} s sim in {results['full_demo']['wall_s']:.2f} s wall "
-      f"= {results['full_demo']['real_time_factor']:.1f}x real time (target >= 3.5x)")
-print(f"  one stage-1 episode incl. reset: {results['stage1_episode_wall_s']['mean']:.2f} s mean, "
-      f"{results['stage1_episode_wall_s']['max']:.2f} s max over {len(walls)} (target <= 3 s)")
-print(f"  contacts over the full demo: max {results['contacts']['max']}, mean {results['contacts']['mean']:.1f}")
-print(f"wrote {out / f'sim_rate_{args.backend}.json'} and contacts_{args.backend}.png")
+for b, r in B.items():
+    s = np.array(r["contacts"]["series"])
+    ax.plot(s[:, 0], s[:, 1], lw=1, label=b)
+ax.set(xlabel="sim time [s]", ylabel="contacts", title="Contacts during the full demonstration")
+ax.legend()
+save(fig, out / "contacts.png")
+fig, ax = plt.subplots(figsize=(6, 4))
+for b, r in B.items():
+    by = r["contacts"]["median_rate_by_contacts"]
+    ax.plot(list(by), list(by.values()), "o-", label=b)
+ax.set(xlabel="contacts", ylabel="simulator rate [x real time]", yscale="log",
+       title="Rate against contacts over a full demonstration (one core)")
+ax.legend()
+save(fig, out / "rate_vs_contacts.png")
+print(f"wrote {out / 'sim_rate.json'}, contacts.png, rate_vs_contacts.png")

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from importlib.metadata import entry_points
 
-from .scene import SceneConfig
+from .scene import SceneConfig, validate
 
 GROUP = "lacectl.backends"
 
@@ -29,4 +29,5 @@ def make_system(name: str = "pybullet", scene: SceneConfig | None = None):
         scene = SceneConfig()
     elif not isinstance(scene, SceneConfig):
         raise TypeError(f"scene = {scene!r}: expected a SceneConfig")
+    validate(scene)        # again: fields may have been set since it was made
     return found[name].load()(scene)

@@ -314,7 +314,8 @@ def build_parser() -> argparse.ArgumentParser:
     _executor_options(s)
     s.set_defaults(func=cmd_search)
     ds = sub.add_parser("dataset", help="AIS dataset: episodes around a demonstration (thesis 5.4)")
-    ds.add_argument("--demonstration", default="pybullet-open-loop-sparse7", help="an open-loop demonstration")
+    ds.add_argument("--demonstration", default=None,
+                    help="an open-loop demonstration (default: BACKEND-open-loop-sparse7)")
     ds.add_argument("--stage", type=_stage, default=1)
     ds.add_argument("--episodes", type=int, default=400)
     ds.add_argument("--seed", type=int, default=0)

@@ -230,6 +230,12 @@ def validate(scene: SceneConfig) -> None:
         for f in dataclasses.fields(sub):
             kind = hints[f.name]
             _check(f"scene.{section.name}.{f.name}", getattr(sub, f.name), f.metadata, kind)
+    la = scene.lace
+    for i, length in enumerate(la.link_lengths):
+        if length <= 2 * la.radius:
+            raise ConfigError(f"scene.lace.link_lengths[{i}] = {length}: must exceed the lace's diameter "
+                              f"{2 * la.radius} (links i and i + 2 would overlap, and only neighbours are exempt "
+                              f"from collision)")
     g = scene.gripper
     if g.start_width > g.max_width:
         raise ConfigError(f"scene.gripper.start_width = {g.start_width}: must be <= max_width {g.max_width}")

@@ -64,3 +64,27 @@ def test_same_policy_runs_on_both_backends_by_name():
     out = {b: evaluate("closed-loop", 2, backend=b, executor="serial") for b in ("pybullet", "mujoco")}
     assert all(r.successes() == 2 for r in out.values())
     assert np.isfinite([e.final_cost for e in out["mujoco"].episodes]).all()
+
+
+def test_a_restored_state_continues_bitwise_as_the_run_that_went_on():
+    with lacectl.make_system("mujoco") as s:
+        s.reset(lacectl.load_condition_set("benchmark")[1])
+        m = Move.from_arms([0.0, 0.05, -0.02, 0], [0.0, -0.05, -0.02, 0])
+        s.move(m)
+        saved = s.save_state()
+        s.move(m)
+        went_on = s.observe().y
+        s.restore_state(saved)
+        s.move(m)
+        assert np.array_equal(s.observe().y, went_on)
+
+
+def test_one_scene_file_serves_both_backends(tmp_path):
+    scene = SceneConfig(backend={"mujoco": {"solref": [0.05, 1.0]}, "pybullet": {"contactBreakingThreshold": 0.01}})
+    scene.lace.friction = 0.7
+    scene.to_yaml(tmp_path / "scene.yaml")
+    loaded = SceneConfig.from_yaml(tmp_path / "scene.yaml")
+    with lacectl.make_system("mujoco", loaded) as s:
+        assert s.engine["solref"] == [0.05, 1.0] and s.model.geom_friction[s.model.geom_bodyid == s._lace_bodies[0][2]][0, 0] == 0.7
+    with lacectl.make_system("pybullet", loaded) as s:
+        assert s.client.getDynamicsInfo(s.laces[0], 1)[1] == 0.7      # lateral friction

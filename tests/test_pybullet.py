@@ -19,3 +19,11 @@ def test_engine_extras_reach_bullet():
         params = s.client.getPhysicsEngineParameters()
         assert params["fixedTimeStep"] == scene.sim.timestep
         assert params["numSolverIterations"] == scene.sim.solver_iterations
+
+
+def test_a_lace_longer_than_a_bullet_multibody_is_a_config_error():
+    import pytest
+    scene = SceneConfig()
+    scene.lace.link_lengths = tuple([0.021] * 65)
+    with pytest.raises(lacectl.ConfigError, match="65 links per lace; PyBullet's multibody holds at most 64"):
+        lacectl.make_system("pybullet", scene)

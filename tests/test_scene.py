@@ -28,6 +28,7 @@ def test_yaml_round_trip(tmp_path):
 @pytest.mark.parametrize("data, message", [
     ({"lace": {"radius": -0.01}}, "scene.lace.radius = -0.01: must be > 0"),
     ({"lace": {"link_lengths": [0.05, 0.0]}}, "scene.lace.link_lengths[1] = 0.0: must be > 0"),
+    ({"lace": {"link_lengths": [0.05, 0.019]}}, "scene.lace.link_lengths[1] = 0.019: must exceed the lace's diameter 0.02"),
     ({"lace": {"joint_limit": 4.0}}, "scene.lace.joint_limit = 4.0: must be <= 3.14"),
     ({"shoe": {"center": [0, 0]}}, "scene.shoe.center = [0, 0]: expected 3 numbers, got 2"),
     ({"sim": {"timestep": math.nan}}, "scene.sim.timestep = nan: must be finite"),

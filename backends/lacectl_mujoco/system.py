@@ -14,6 +14,7 @@ rebuilds. Engine settings live in the scene's `backend: {mujoco: {...}}`.
 """
 from __future__ import annotations
 
+import inspect
 import math
 import os
 import time
@@ -39,9 +40,10 @@ ENGINE_DEFAULTS = {
     "timestep": 0.005,           # s; None: the scene's sim.timestep (PyBullet's 1 ms)
     "integrator": "implicitfast",
     "cone": "pyramidal",
+    "impratio": 1.0,             # friction-to-normal impedance ratio (elliptic cones): higher slips less
     "solver": "Newton",
     "tolerance": 1e-8,
-    "solref": [0.01, 1.0],       # contact time constant [s] and damping ratio
+    "solref": [0.02, 1.0],       # contact time constant [s] and damping ratio (MuJoCo's default)
     "solimp": [0.9, 0.95, 0.001],
     "margin": 0.0,
     "condim": 3,
@@ -170,7 +172,7 @@ def scene_xml(scene, eng: dict) -> str:
     return f"""<mujoco model="lacectl-shoe">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="{eng['timestep']:.10g}" gravity="0 0 {scene.sim.gravity:.10g}" integrator="{eng['integrator']}"
-          cone="{eng['cone']}" solver="{eng['solver']}" iterations="{scene.sim.solver_iterations}"
+          cone="{eng['cone']}" impratio="{eng['impratio']:.10g}" solver="{eng['solver']}" iterations="{scene.sim.solver_iterations}"
           tolerance="{eng['tolerance']:.10g}"/>
   <size memory="64M"/>
   <asset><texture type="skybox" builtin="flat" rgb1="1 1 1" rgb2="1 1 1" width="8" height="8"/></asset>
@@ -191,6 +193,20 @@ def scene_xml(scene, eng: dict) -> str:
   <contact>{''.join(f'<exclude body1="{n}_finger0" body2="{n}_finger1"/>' for n in NAMES)}</contact>
   <actuator>{actuators}</actuator>
 </mujoco>"""
+
+
+def _offscreen_renderer(model, width, height):
+    """mujoco.Renderer; without a display on EGL, even where mujoco was imported before MUJOCO_GL was set."""
+    gl_context = inspect.getmodule(mujoco.Renderer).gl_context
+    chosen = getattr(gl_context, "GLContext", None)
+    if not os.environ.get("DISPLAY") and getattr(chosen, "__module__", "").startswith("mujoco.glfw"):
+        from mujoco.egl import GLContext      # glfw needs a display: a failed try cannot be retried
+        gl_context.GLContext = GLContext
+    try:
+        return mujoco.Renderer(model, height, width)
+    except Exception as e:   # no OpenGL at all: say which setting to change
+        raise RuntimeError(f"MuJoCo cannot render offscreen (MUJOCO_GL={os.environ.get('MUJOCO_GL')!r}): {e}; "
+                           f"try MUJOCO_GL=egl or osmesa") from e
 
 
 class MuJoCoShoeSystem(ShoeSystem):
@@ -410,11 +426,7 @@ class MuJoCoShoeSystem(ShoeSystem):
         cam.update(camera or {})
         key = (width, height)
         if key not in self._renderers:
-            try:
-                self._renderers[key] = mujoco.Renderer(self.model, height, width)
-            except Exception as e:   # no OpenGL context: say which setting to change
-                raise RuntimeError(f"MuJoCo cannot render offscreen (MUJOCO_GL={os.environ.get('MUJOCO_GL')!r}): "
-                                   f"{e}; try MUJOCO_GL=egl or osmesa") from e
+            self._renderers[key] = _offscreen_renderer(self.model, width, height)
         v = mujoco.MjvCamera()
         v.lookat[:] = cam["target"]
         v.distance, v.azimuth, v.elevation = cam["distance"], cam["yaw"] + 90.0, cam["pitch"]  # PyBullet's yaw

@@ -20,6 +20,7 @@ from lacectl.conditions import InitialCondition
 from lacectl.gripper_control import SetpointGenerator, SpatialPID, set_move_goals
 from lacectl.lace_geometry import hanging_angles
 from lacectl.primitives import Move
+from lacectl.scene import ConfigError
 from lacectl.system import MoveResult, Observation, ShoeSystem, SystemInfo
 
 LACE_COLORS = ([0.85, 0.2, 0.15, 1], [0.15, 0.35, 0.85, 1])
@@ -28,6 +29,7 @@ SIDES = (-1.0, 1.0)  # left lace / gripper on -y, right on +y
 # default 2 cm contact-breaking threshold keeps many speculative contacts around 1 cm laces;
 # 5 mm gave the same stage-1 outcome on 24 benchmark conditions, about 25% faster.
 ENGINE_DEFAULTS = {"contactBreakingThreshold": 0.005}
+MAX_LINKS_PER_LACE = 64   # a lace is one multibody of 2 (n - 1) links, and Bullet holds at most 127
 
 
 def _quiet_client() -> BulletClient:
@@ -94,6 +96,10 @@ class PyBulletShoeSystem(ShoeSystem):
     def __init__(self, scene):
         super().__init__(scene)
         self.dt = scene.sim.timestep
+        n = len(scene.lace.link_lengths)
+        if n > MAX_LINKS_PER_LACE:
+            raise ConfigError(f"scene.lace.link_lengths: {n} links per lace; PyBullet's multibody holds at most "
+                              f"{MAX_LINKS_PER_LACE}")
         self.client = _quiet_client()
         extras = {**ENGINE_DEFAULTS, **scene.backend.get("pybullet", {})}
         self._build(extras)

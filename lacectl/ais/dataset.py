@@ -94,14 +94,16 @@ class AISDataset:
         return DemonstrationCost(self.references)
 
 
-def generate_dataset(out, demonstration="pybullet-open-loop-sparse7", *, stage=1, episodes: int = 400,
+def generate_dataset(out, demonstration=None, *, stage=1, episodes: int = 400,
                      seed: int = 0, action_range: float = 0.01, cost: DemonstrationCost | None = None,
                      cost_samples: int = 30, cost_seed: int = 20210603, executor="process", workers=None,
                      backend: str = "pybullet", chunk: int = 20, progress=None) -> AISDataset:
-    """Generate (or resume) the dataset at `out`; chunks of `chunk` episodes are saved as they finish."""
+    """Generate (or resume) the dataset at `out`; chunks of `chunk` episodes are saved as they finish.
+
+    demonstration: an open-loop one, by default the backend's stage 1 in 7 sparse moves."""
     from ..evaluation import resolve_policy, run_episodes
     out = Path(out)
-    demo = resolve_policy(demonstration, backend)
+    demo = resolve_policy(demonstration or f"{backend}-open-loop-sparse7", backend)
     policy = demo.policy(stage)
     T = len(policy)
     if int(episodes) != episodes or episodes < 1:

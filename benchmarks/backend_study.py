@@ -1,0 +1,168 @@
+"""The simulator study for every backend, side by side (thesis section 2.4).
+
+- rate against links per lace at constant total length (thesis Fig. 2-2): the
+  welded 5 cm anchor link, then the other 1.25 m in n - 1 equal links; the rate
+  of the stationary hanging shoe (3 s of settling) and of stage 1, with its success;
+- each backend's main contact parameters against rate and success (thesis
+  Tables 2.3 and 2.4): full-demo rate, stage 1 from nominal, and the
+  open-loop stage-1 count on the first --conditions benchmark conditions;
+- the open-loop stage-1 count on all 100 benchmark conditions (all cores).
+Rates are measured on one core. Writes benchmarks/results/backend_study.json,
+rate_vs_links.png and contact_params.md.
+Usage: python benchmarks/backend_study.py [--backend pybullet mujoco] [--conditions 20]
+       [--only links params benchmark]
+"""
+import argparse
+import json
+import os
+import time
+from pathlib import Path
+
+import lacectl
+from lacectl.demonstration import Demonstration
+from lacectl.evaluation import evaluate
+from lacectl.plots import pyplot, save
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--backend", nargs="+", default=sorted(lacectl.available_backends()))
+ap.add_argument("--conditions", type=int, default=20)
+ap.add_argument("--only", nargs="+", default=["links", "params", "benchmark"])
+OUT = Path(__file__).parent / "results"
+RESULTS = OUT / "backend_study.json"
+CORES = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
+LINKS = [7, 13, 19, 26, 39, 52, 60]   # 60: links of 2.1 cm, just over the lace's 2 cm diameter
+# (label, section, field or engine setting, values); the backend's default is marked in the table
+PARAMS = {
+    "pybullet": [("contact-breaking threshold [m]", "backend", "contactBreakingThreshold", [0.001, 0.005, 0.02]),
+                 ("contact ERP", "backend", "contactERP", [0.05, 0.2, 0.8]),
+                 ("solver iterations", "sim", "solver_iterations", [10, 50, 150])],
+    "mujoco": [("contact time constant (solref[0]) [s]", "backend", "solref", [[0.01, 1], [0.02, 1], [0.05, 1], [0.1, 1]]),
+               ("timestep [s]", "backend", "timestep", [0.001, 0.0025, 0.005]),
+               ("solver tolerance", "backend", "tolerance", [1e-8, 1e-4, 1e-2]),
+               ("friction cone, impratio", "backend", "cone+impratio", [["pyramidal", 1], ["elliptic", 1], ["elliptic", 10]])],
+}
+DEFAULTS = {"contactBreakingThreshold": 0.005, "contactERP": 0.2, "solver_iterations": 50,
+            "solref": [0.02, 1], "timestep": 0.005, "tolerance": 1e-8, "cone+impratio": ["pyramidal", 1]}
+
+
+def one_core():
+    if CORES:
+        os.sched_setaffinity(0, {CORES[0]})
+
+
+def all_cores():
+    if CORES:
+        os.sched_setaffinity(0, set(CORES))
+
+
+def scene_with(backend, section, key, value):
+    scene = lacectl.SceneConfig()
+    if section == "sim":
+        setattr(scene.sim, key, value)
+    elif key == "cone+impratio":
+        scene.backend = {backend: {"cone": value[0], "impratio": value[1]}}
+    else:
+        scene.backend = {backend: {key: value}}
+    return scene
+
+
+def links(backend):
+    demo = Demonstration.load(f"{backend}-open-loop")
+    rows = []
+    for n in LINKS:
+        scene = lacectl.SceneConfig()
+        scene.lace.link_lengths = tuple(lacectl.SceneConfig().lace.link_lengths) if n == 19 else \
+            tuple([0.05] + [1.25 / (n - 1)] * (n - 1))
+        scene.sim.settle_time = 3.0
+        with lacectl.make_system(backend, scene) as s:
+            t = time.perf_counter()
+            s.reset()
+            hanging = 3.0 / (time.perf_counter() - t)
+            traj = lacectl.run_demonstration(s, demo, stage=1)
+            rate, ok, why = sum(traj.sim_time) / sum(traj.wall_time), traj.success[1], traj.failure
+        rows.append({"links": n, "profile": "default 12 x 5 cm + 7 x 10 cm" if n == 19 else "uniform",
+                     "hanging_rate": hanging, "stage1_rate": rate, "stage1_success": bool(ok), "failure": why})
+        print(f"  {backend} {n:3d} links: hanging {hanging:6.1f}x, stage 1 {rate:6.1f}x, "
+              f"success {ok}", flush=True)
+    return rows
+
+
+def params(backend):
+    demo = Demonstration.load(f"{backend}-open-loop")
+    conds = lacectl.load_condition_set("benchmark")[: args.conditions]
+    rows = []
+    for label, section, key, values in PARAMS[backend]:
+        for v in values:
+            with lacectl.make_system(backend, scene_with(backend, section, key, v)) as s:
+                full = lacectl.run_demonstration(s, demo, stage="all")
+                rate = sum(full.sim_time) / sum(full.wall_time)
+                nominal = lacectl.run_demonstration(s, demo, stage=1)
+                ok = sum(lacectl.run_demonstration(s, demo, ic, stage=1).success[1] for ic in conds)
+            rows.append({"parameter": label, "key": key, "value": v, "default": v == DEFAULTS[key],
+                         "full_demo_rate": rate, "max_contacts": max(full.contacts),
+                         "full_demo_failure": full.failure, "stage1_nominal": bool(nominal.success[1]),
+                         "stage1_successes": ok, "conditions": len(conds)})
+            print(f"  {backend} {label} = {v}: full demo {rate:.1f}x, stage 1 nominal {nominal.success[1]}, "
+                  f"{ok}/{len(conds)} benchmark", flush=True)
+    return rows
+
+
+def benchmark(backend):
+    t = time.perf_counter()
+    res = evaluate("open-loop", "benchmark", stage=1, backend=backend, executor="process", workers=len(CORES) or None)
+    return {"successes": res.successes(), "episodes": len(res.episodes), "failures": res.failures(),
+            "wall_s": time.perf_counter() - t}
+
+
+def main():
+    global args
+    args = ap.parse_args()
+    results = json.loads(RESULTS.read_text()) if RESULTS.is_file() else {}
+    for b in args.backend:
+        r = results.setdefault(b, {})
+        if "links" in args.only:
+            one_core()
+            r["links"] = links(b)
+        if "params" in args.only:
+            one_core()
+            r["params"] = params(b)
+        if "benchmark" in args.only:
+            all_cores()
+            r["benchmark"] = benchmark(b)
+            print(f"  {b} open loop, stage 1, 100 benchmark conditions: {r['benchmark']['successes']} successes "
+                  f"({r['benchmark']['wall_s']:.0f} s)", flush=True)
+        RESULTS.write_text(json.dumps(results, indent=1))
+
+    plt = pyplot()
+    if any("links" in r for r in results.values()):
+        fig, ax = plt.subplots(figsize=(6.5, 4))
+        for b, r in results.items():
+            if "links" in r:
+                rows = r["links"]
+                ax.plot([x["links"] for x in rows], [x["hanging_rate"] for x in rows], "o-", label=f"{b}, hanging")
+                ax.plot([x["links"] for x in rows], [x["stage1_rate"] for x in rows], "s--", label=f"{b}, stage 1")
+        ax.set(xlabel="links per lace (1.30 m each)", ylabel="simulator rate [x real time]", yscale="log",
+               title="Rate against links per lace (one core)")
+        ax.axhline(0.35, color="gray", lw=0.8, ls=":")
+        ax.text(LINKS[0], 0.38, "thesis's Drake, 19 links", color="gray", fontsize=8)
+        ax.legend(fontsize=8)
+        save(fig, OUT / "rate_vs_links.png")
+    lines = ["# Contact parameters against rate and success (thesis Tables 2.3, 2.4 analog)", "",
+             "Full-demo rate on one core; stage 1 of the open-loop demonstration from the nominal condition and on the "
+             "first benchmark conditions. * marks the backend's default.", ""]
+    for b, r in results.items():
+        if "params" not in r:
+            continue
+        lines += [f"## {b}", "", "| parameter | value | full demo rate | max contacts | stage 1 nominal | stage 1 benchmark |",
+                  "|---|---|---|---|---|---|"]
+        for x in r["params"]:
+            lines.append(f"| {x['parameter']} | {x['value']}{' *' if x['default'] else ''} | {x['full_demo_rate']:.1f}x "
+                         f"| {x['max_contacts']} | {'yes' if x['stage1_nominal'] else 'no'} "
+                         f"| {x['stage1_successes']} / {x['conditions']} |")
+        lines.append("")
+    (OUT / "contact_params.md").write_text("\n".join(lines))
+    print(f"wrote {RESULTS}, rate_vs_links.png, contact_params.md")
+
+
+if __name__ == "__main__":   # the process pool re-imports this file in its workers
+    main()
