@@ -18,6 +18,8 @@ import os
 import time
 from pathlib import Path
 
+import numpy as np
+
 import lacectl
 from lacectl.demonstration import Demonstration
 from lacectl.evaluation import evaluate
@@ -37,12 +39,13 @@ PARAMS = {
                  ("contact ERP", "backend", "contactERP", [0.05, 0.2, 0.8]),
                  ("solver iterations", "sim", "solver_iterations", [10, 50, 150])],
     "mujoco": [("contact time constant (solref[0]) [s]", "backend", "solref", [[0.01, 1], [0.02, 1], [0.05, 1], [0.1, 1]]),
+               ("contact impedance (solimp)", "backend", "solimp", [[0.9, 0.95, 0.001], [0.95, 0.99, 0.001]]),
                ("timestep [s]", "backend", "timestep", [0.001, 0.0025, 0.005]),
                ("solver tolerance", "backend", "tolerance", [1e-8, 1e-4, 1e-2]),
                ("friction cone, impratio", "backend", "cone+impratio", [["pyramidal", 1], ["elliptic", 1], ["elliptic", 10]])],
 }
 DEFAULTS = {"contactBreakingThreshold": 0.005, "contactERP": 0.2, "solver_iterations": 50,
-            "solref": [0.02, 1], "timestep": 0.005, "tolerance": 1e-8, "cone+impratio": ["pyramidal", 1]}
+            "solref": [0.02, 1], "solimp": [0.9, 0.95, 0.001], "timestep": 0.005, "tolerance": 1e-8, "cone+impratio": ["pyramidal", 1]}
 
 
 def one_core():
@@ -96,10 +99,15 @@ def params(backend):
             with lacectl.make_system(backend, scene_with(backend, section, key, v)) as s:
                 full = lacectl.run_demonstration(s, demo, stage="all")
                 rate = sum(full.sim_time) / sum(full.wall_time)
+                depth = []          # a second, untimed run: the deepest contact at every update
+                lacectl.run_demonstration(s, demo, stage="all", callback=lambda sy: depth.append(sy.penetration()))
+                touching = [x for x in depth if x > 0] or [0.0]
                 nominal = lacectl.run_demonstration(s, demo, stage=1)
                 ok = sum(lacectl.run_demonstration(s, demo, ic, stage=1).success[1] for ic in conds)
             rows.append({"parameter": label, "key": key, "value": v, "default": v == DEFAULTS[key],
                          "full_demo_rate": rate, "max_contacts": max(full.contacts),
+                         "penetration_median_mm": 1000 * float(np.median(touching)),
+                         "penetration_max_mm": 1000 * max(touching),
                          "full_demo_failure": full.failure, "stage1_nominal": bool(nominal.success[1]),
                          "stage1_successes": ok, "conditions": len(conds)})
             print(f"  {backend} {label} = {v}: full demo {rate:.1f}x, stage 1 nominal {nominal.success[1]}, "
@@ -149,15 +157,17 @@ def main():
         save(fig, OUT / "rate_vs_links.png")
     lines = ["# Contact parameters against rate and success (thesis Tables 2.3, 2.4 analog)", "",
              "Full-demo rate on one core; stage 1 of the open-loop demonstration from the nominal condition and on the "
-             "first benchmark conditions. * marks the backend's default.", ""]
+             "first benchmark conditions; penetration is the deepest contact at each 5 ms update of the full demonstration "
+             "(median over the updates with contact, and max). * marks the backend's default.", ""]
     for b, r in results.items():
         if "params" not in r:
             continue
-        lines += [f"## {b}", "", "| parameter | value | full demo rate | max contacts | stage 1 nominal | stage 1 benchmark |",
-                  "|---|---|---|---|---|---|"]
+        lines += [f"## {b}", "", "| parameter | value | full demo rate | max contacts | penetration median, max "
+                  "| stage 1 nominal | stage 1 benchmark |", "|---|---|---|---|---|---|---|"]
         for x in r["params"]:
             lines.append(f"| {x['parameter']} | {x['value']}{' *' if x['default'] else ''} | {x['full_demo_rate']:.1f}x "
-                         f"| {x['max_contacts']} | {'yes' if x['stage1_nominal'] else 'no'} "
+                         f"| {x['max_contacts']} | {x['penetration_median_mm']:.2f}, {x['penetration_max_mm']:.1f} mm "
+                         f"| {'yes' if x['stage1_nominal'] else 'no'} "
                          f"| {x['stage1_successes']} / {x['conditions']} |")
         lines.append("")
     (OUT / "contact_params.md").write_text("\n".join(lines))

@@ -112,6 +112,10 @@ class ShoeSystem(abc.ABC):
         """(2, 2) bool: [gripper, lace] touching, grippers and laces left then right."""
 
     @abc.abstractmethod
+    def penetration(self) -> float:
+        """The deepest interpenetration of any contact now, in metres (0 without contacts)."""
+
+    @abc.abstractmethod
     def sim_time(self) -> float: ...
 
     @abc.abstractmethod

@@ -235,12 +235,10 @@ class MuJoCoShoeSystem(ShoeSystem):
         self._mocap = [m.body_mocapid[b[0]] for b in self._lace_bodies]
         self._lace_qpos = [np.array([jadr(f"{s}_lace{i}_{a}") for i in range(1, n) for a in "xy"], dtype=int)
                            for s in NAMES]
-        self._grip_qpos = [np.array([jadr(f"{s}_{k}{a}") for k in "pr" for a in "xyz"]) for s in NAMES]
-        self._grip_qpos = np.array(self._grip_qpos)
+        self._grip_qpos = np.array([[jadr(f"{s}_{k}{a}") for k in "pr" for a in "xyz"] for s in NAMES])
         self._grip_dof = np.array([[dadr(f"{s}_p{a}") for a in "xyz"] for s in NAMES])
         self._finger_qpos = [np.array([jadr(f"{s}_finger{k}") for k in (0, 1)]) for s in NAMES]
         self._sites = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{s}_grip") for s in NAMES]
-        self._ctrl = [np.arange(8 * a, 8 * a + 8) for a in (0, 1)]   # px py pz rx ry rz finger0 finger1
         grippers = [bid(f"{s}_gripper") for s in NAMES]
         self._watched = np.concatenate([grippers] + [b[1:] for b in self._lace_bodies])
         self._watched_names = [f"{s} gripper" for s in NAMES] + [f"{s} lace link {i}" for s in NAMES
@@ -303,7 +301,7 @@ class MuJoCoShoeSystem(ShoeSystem):
             err = -d.qpos[self._grip_qpos]                              # (2, 6): rotations held at 0
             err[:, :3] += target
             self.integrals += err * self.scene.controller.update_period
-        ctrl = np.empty((2, 8))
+        ctrl = np.empty((2, 8))                       # per arm: px py pz rx ry rz finger0 finger1
         ctrl[:, :6] = self.integrals * self._ki_over_kp
         ctrl[:, :3] += target
         ctrl[:, 6:] = 0.5 * sp[:, 3:4]
@@ -401,6 +399,10 @@ class MuJoCoShoeSystem(ShoeSystem):
                 if lo in (1, 2) and hi in (3, 4):
                     out[lo - 1, hi - 3] = True
         return out
+
+    def penetration(self) -> float:
+        n = self.data.ncon
+        return max(0.0, -float(self.data.contact.dist[:n].min())) if n else 0.0
 
     def sim_time(self) -> float:
         return self._time

@@ -110,8 +110,8 @@ class PyBulletShoeSystem(ShoeSystem):
     # --- building ----------------------------------------------------------------
     def _build(self, extras):
         c, s = self.client, self.scene
-        c.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSolverIterations=s.sim.solver_iterations,
-                                    numSubSteps=0, deterministicOverlappingPairs=1, **extras)
+        c.setPhysicsEngineParameter(**{"fixedTimeStep": self.dt, "numSolverIterations": s.sim.solver_iterations,
+                                       "numSubSteps": 0, "deterministicOverlappingPairs": 1, **extras})
         c.setGravity(0, 0, s.sim.gravity)
         sh = s.shoe
         q_shoe = pb.getQuaternionFromEuler([0, math.pi / 2, 0])  # cylinder axis along world x
@@ -305,6 +305,9 @@ class PyBulletShoeSystem(ShoeSystem):
         c = self.client
         return np.array([[len(c.getContactPoints(gr.body, lace)) > 0 for lace in self.laces]
                          for gr in self.grippers])
+
+    def penetration(self) -> float:
+        return max([0.0] + [-p[8] for p in self.client.getContactPoints()])   # p[8]: signed distance
 
     def sim_time(self) -> float:
         return self._time

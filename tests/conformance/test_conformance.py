@@ -96,6 +96,7 @@ def test_stage1_succeeds_from_nominal(system, demo):
     assert all(traj.settled)
     assert traj.observations[-1].gripper_positions[:, 2].min() > 0.6
     assert system.gripper_lace_contacts().tolist() == [[True, False], [False, True]]
+    assert 0.0 <= system.penetration() < system.scene.lace.radius     # touching, not passing through
 
 
 def test_stage1_as_seven_sparse_moves_also_lifts_both_laces(system, backend):
@@ -108,6 +109,7 @@ def test_stage1_check_fails_when_the_grippers_miss(system):
     traj = rollout(system, miss, None, stage_ends={1: 1})
     assert traj.success == {1: False} and "does not touch" in traj.failure
     assert not system.gripper_lace_contacts().any()
+    assert system.contacts() == 0 and system.penetration() == 0.0
 
 
 def test_reset_gives_bitwise_the_rollout_of_a_fresh_system(system, demo, backend):
