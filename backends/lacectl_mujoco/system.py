@@ -235,16 +235,18 @@ class MuJoCoShoeSystem(ShoeSystem):
         self._mocap = [m.body_mocapid[b[0]] for b in self._lace_bodies]
         self._lace_qpos = [np.array([jadr(f"{s}_lace{i}_{a}") for i in range(1, n) for a in "xy"], dtype=int)
                            for s in NAMES]
-        self._grip_qpos = np.array([[jadr(f"{s}_{k}{a}") for k in "pr" for a in "xyz"] for s in NAMES])
+        self._grip_qpos = [[int(jadr(f"{s}_{k}{a}")) for k in "pr" for a in "xyz"] for s in NAMES]
         self._grip_dof = np.array([[dadr(f"{s}_p{a}") for a in "xyz"] for s in NAMES])
         self._finger_qpos = [np.array([jadr(f"{s}_finger{k}") for k in (0, 1)]) for s in NAMES]
         self._sites = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{s}_grip") for s in NAMES]
         grippers = [bid(f"{s}_gripper") for s in NAMES]
-        self._watched = np.concatenate([grippers] + [b[1:] for b in self._lace_bodies])
-        self._watched_names = [f"{s} gripper" for s in NAMES] + [f"{s} lace link {i}" for s in NAMES
-                                                                  for i in range(1, n)]
+        self._body_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or "world" for b in range(m.nbody)]
+        for side, s in enumerate(NAMES):
+            self._body_names[grippers[side]] = f"{s} gripper"
+            for i, b in enumerate(self._lace_bodies[side]):
+                self._body_names[b] = f"{s} lace link {i}"
         c = self.scene.controller
-        self._ki_over_kp = np.array([c.ki / c.kp if c.kp else 0.0] * 3 + [c.ki_rot / c.kp_rot if c.kp_rot else 0.0] * 3)
+        self._ki_over_kp = [c.ki / c.kp if c.kp else 0.0] * 3 + [c.ki_rot / c.kp_rot if c.kp_rot else 0.0] * 3
         # geom -> 1 + 2 * part + side: part 0 gripper, 1 lace; 0 for shoe and connector
         owner = np.zeros(m.ngeom, dtype=int)
         for gi in range(m.ngeom):
@@ -255,9 +257,8 @@ class MuJoCoShoeSystem(ShoeSystem):
                 elif b == grippers[side] or m.body_parentid[b] == grippers[side]:
                     owner[gi] = 1 + side
         self._geom_owner = owner
-        self._start = [np.asarray(p, dtype=float) for p in (self.scene.gripper.left_position,
-                                                           self.scene.gripper.right_position)]
-        self._start_xyz = np.array(self._start)
+        self._start = [[float(v) for v in p] for p in (self.scene.gripper.left_position,
+                                                      self.scene.gripper.right_position)]
         self._grip_R = [_rpy_matrix(r) for r in (self.scene.gripper.left_rpy, self.scene.gripper.right_rpy)]
         self._spec = mujoco.mjtState.mjSTATE_INTEGRATION
 
@@ -283,7 +284,7 @@ class MuJoCoShoeSystem(ShoeSystem):
         for arm in (0, 1):
             d.qpos[self._finger_qpos[arm]] = 0.5 * w
             self.setpoints.append(SetpointGenerator(self.scene.controller, self._start[arm], w))
-        self.integrals = np.zeros((2, 6))
+        self.integrals = [[0.0] * 6, [0.0] * 6]
         self._apply_controls(integrate=False)
         mujoco.mj_forward(m, d)
         self._time = 0.0
@@ -293,19 +294,20 @@ class MuJoCoShoeSystem(ShoeSystem):
         return self.observe()
 
     def _apply_controls(self, integrate=True):
-        """Setpoints into the PD actuators' targets, plus the PID's integral term as a target offset."""
-        d = self.data
-        sp = np.array([g.current for g in self.setpoints])              # (2, 4)
-        target = sp[:, :3] - self._start_xyz
-        if integrate:
-            err = -d.qpos[self._grip_qpos]                              # (2, 6): rotations held at 0
-            err[:, :3] += target
-            self.integrals += err * self.scene.controller.update_period
-        ctrl = np.empty((2, 8))                       # per arm: px py pz rx ry rz finger0 finger1
-        ctrl[:, :6] = self.integrals * self._ki_over_kp
-        ctrl[:, :3] += target
-        ctrl[:, 6:] = 0.5 * sp[:, 3:4]
-        d.ctrl[:] = ctrl.reshape(-1)
+        """Setpoints into the PD actuators' targets, plus the PID's integral term as a target offset.
+        Plain floats: it runs every update, where numpy's per-call overhead would show."""
+        qpos, period, gain = self.data.qpos, self.scene.controller.update_period, self._ki_over_kp
+        ctrl = []
+        for arm, sp in enumerate(self.setpoints):
+            cur, start, acc = sp.current, self._start[arm], self.integrals[arm]
+            target = [cur[0] - start[0], cur[1] - start[1], cur[2] - start[2]]
+            if integrate:
+                q = [float(qpos[i]) for i in self._grip_qpos[arm]]
+                for k in range(6):   # rotations are held at 0
+                    acc[k] += ((target[k] if k < 3 else 0.0) - q[k]) * period
+            ctrl += [target[k] + acc[k] * gain[k] for k in range(3)]
+            ctrl += [acc[k] * gain[k] for k in range(3, 6)] + [0.5 * cur[3]] * 2
+        self.data.ctrl[:] = ctrl     # per arm: px py pz rx ry rz finger0 finger1
 
     def move(self, move: Move, callback=None) -> MoveResult:
         if not isinstance(move, Move):
@@ -323,7 +325,7 @@ class MuJoCoShoeSystem(ShoeSystem):
         n_updates = int(math.ceil(round(duration / self.dt) / per_update))
         settle2 = cfg.settle_speed ** 2
         max_contacts, t0, interval = 0, self._time, per_update * self.dt
-        self._last_x = self.data.xpos[self._watched]
+        self._last_x = self.data.xpos.copy()
         for k in range(n_updates):
             for sp in self.setpoints:
                 sp.update()
@@ -352,7 +354,7 @@ class MuJoCoShoeSystem(ShoeSystem):
     def _runaway(self, interval: float) -> str:
         """Every update, cheaply: watched bodies' average speed over the last `interval` s below
         sim.max_speed. NaN fails the comparison too, and a reset after a MuJoCo warning is a jump."""
-        x = self.data.xpos[self._watched]
+        x = self.data.xpos.copy()           # every body; the static ones never move
         if self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number:
             return self._divergence()
         dx = x - self._last_x
@@ -361,7 +363,7 @@ class MuJoCoShoeSystem(ShoeSystem):
         worst = step.max()
         if worst < (self.scene.sim.max_speed * interval) ** 2:
             return ""
-        return self._divergence() or (f"{self._watched_names[int(np.argmax(step))]} diverged: "
+        return self._divergence() or (f"{self._body_names[int(np.argmax(step))]} diverged: "
                                       f"speed {math.sqrt(worst) / interval:.3g} m/s")
 
     def _divergence(self) -> str:
@@ -412,7 +414,7 @@ class MuJoCoShoeSystem(ShoeSystem):
         so a restore continues bitwise as the run that went on from here."""
         state = np.empty(mujoco.mj_stateSize(self.model, self._spec))
         mujoco.mj_getState(self.model, self.data, state, self._spec)
-        return (state, self._time, [sp.state() for sp in self.setpoints], self.integrals.copy())
+        return (state, self._time, [sp.state() for sp in self.setpoints], [list(i) for i in self.integrals])
 
     def restore_state(self, state) -> None:
         s, t, sps, integrals = state
@@ -421,7 +423,7 @@ class MuJoCoShoeSystem(ShoeSystem):
         self._time = t
         for sp, st in zip(self.setpoints, sps):
             sp.set_state(st)
-        self.integrals = integrals.copy()
+        self.integrals = [list(i) for i in integrals]
 
     def render(self, width=640, height=480, camera=None) -> np.ndarray:
         cam = {"target": [0.0, 0.0, 0.2], "distance": 1.45, "yaw": 60.0, "pitch": -15.0}
