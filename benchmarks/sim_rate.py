@@ -4,7 +4,7 @@ Per backend: the real-time factor over stage 1 and over the full 12-move
 demonstration, the wall time of one stage-1 episode including reset, and, over
 the full demonstration, contacts and simulator rate per 5 ms control update
 (thesis Fig. 2-3). Prints the figures and writes benchmarks/results/sim_rate.json,
-contacts.png and rate_vs_contacts.png.
+contacts_<backend>.csv (every 5th update), contacts.png and rate_vs_contacts.png.
 Usage: python benchmarks/sim_rate.py [--backend pybullet mujoco] [--episodes 5]
 """
 import argparse
@@ -57,7 +57,9 @@ def measure(backend: str) -> dict:
     rate, contacts = dt_sim[keep] / dt_wall[keep], a[1:, 1][keep]
     by = {int(c): float(np.median(rate[contacts == c])) for c in np.unique(contacts) if (contacts == c).sum() >= 20}
     out["contacts"] = {"max": int(a[:, 1].max()), "mean": float(a[:, 1].mean()),
-                       "median_rate_by_contacts": by, "series": a[:, :2].tolist()}
+                       "median_rate_by_contacts": by}
+    out["series"] = a[:, :2]               # sim time, contacts: plotted, and saved every 5th update
+
     system.close()
     return out
 
@@ -81,12 +83,15 @@ if {"pybullet", "mujoco"} <= set(B):
 
 out = Path(__file__).parent / "results"
 out.mkdir(exist_ok=True)
-(out / "sim_rate.json").write_text(json.dumps(results, indent=1))
+for b, r in B.items():
+    np.savetxt(out / f"contacts_{b}.csv", r["series"][::5], fmt=["%.3f", "%d"], delimiter=",",
+               header="sim_time_s,contacts", comments="")
+(out / "sim_rate.json").write_text(json.dumps(
+    {**results, "backends": {b: {k: v for k, v in r.items() if k != "series"} for b, r in B.items()}}, indent=1))
 plt = pyplot()
 fig, ax = plt.subplots(figsize=(7, 3))
 for b, r in B.items():
-    s = np.array(r["contacts"]["series"])
-    ax.plot(s[:, 0], s[:, 1], lw=1, label=b)
+    ax.plot(r["series"][:, 0], r["series"][:, 1], lw=1, label=b)
 ax.set(xlabel="sim time [s]", ylabel="contacts", title="Contacts during the full demonstration")
 ax.legend()
 save(fig, out / "contacts.png")
