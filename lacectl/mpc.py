@@ -241,12 +241,16 @@ class AISMPC:
         LatentQP(ais, u_bar, horizon, du, u_max, solver)  # validate now, build again lazily where it runs
 
     @classmethod
-    def from_checkpoint(cls, path, horizon: int = 7, demonstration: str = "pybullet-open-loop-sparse7",
+    def from_checkpoint(cls, path, horizon: int = 7, demonstration: str | None = None,
                         stage: int = 1, **options) -> "AISMPC":
-        """From a trained model (folder or best.pt); u_bar is the demonstration's moves for the stage."""
+        """From a trained model (folder or best.pt); u_bar is the demonstration's moves for the stage,
+        by default those of the demonstration the model's dataset was generated around."""
         from .ais.training import load_trained
         from .demonstration import Demonstration
-        model, _ = load_trained(path)
+        model, ckpt = load_trained(path)
+        demonstration = demonstration or (ckpt.get("dataset") or {}).get("demonstration")
+        if not demonstration:
+            raise ValueError(f"model {path}: its checkpoint names no dataset demonstration; pass demonstration=")
         u_bar = Demonstration.load(demonstration).policy(stage).params.reshape(-1, 8)
         return cls(ExportedAIS.from_model(model), u_bar, horizon, name=options.pop("name", f"ais-mpc-H{horizon}"),
                    **options)
