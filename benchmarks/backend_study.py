@@ -37,14 +37,15 @@ LINKS = [7, 13, 19, 26, 39, 52, 60]   # 60: links of 2.1 cm, just over the lace'
 PARAMS = {
     "pybullet": [("contact-breaking threshold [m]", "backend", "contactBreakingThreshold", [0.001, 0.005, 0.02]),
                  ("contact ERP", "backend", "contactERP", [0.05, 0.2, 0.8]),
-                 ("solver iterations", "sim", "solver_iterations", [10, 50, 150])],
+                 ("solver iterations", "sim", "solver_iterations", [10, 50, 150]),
+                 ("constraint solver (1 SI, 2 MLCP-PGS)", "backend", "constraintSolverType", [1, 2])],
     "mujoco": [("contact time constant (solref[0]) [s]", "backend", "solref", [[0.01, 1], [0.02, 1], [0.05, 1], [0.1, 1]]),
                ("contact impedance (solimp)", "backend", "solimp", [[0.9, 0.95, 0.001], [0.95, 0.99, 0.001]]),
                ("timestep [s]", "backend", "timestep", [0.001, 0.0025, 0.005]),
                ("solver tolerance", "backend", "tolerance", [1e-8, 1e-4, 1e-2]),
                ("friction cone, impratio", "backend", "cone+impratio", [["pyramidal", 1], ["elliptic", 1], ["elliptic", 10]])],
 }
-DEFAULTS = {"contactBreakingThreshold": 0.005, "contactERP": 0.2, "solver_iterations": 50,
+DEFAULTS = {"contactBreakingThreshold": 0.005, "contactERP": 0.2, "solver_iterations": 50, "constraintSolverType": 1,
             "solref": [0.02, 1], "solimp": [0.9, 0.95, 0.001], "timestep": 0.005, "tolerance": 1e-8, "cone+impratio": ["pyramidal", 1]}
 
 
