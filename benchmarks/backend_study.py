@@ -23,6 +23,7 @@ import numpy as np
 import lacectl
 from lacectl.demonstration import Demonstration
 from lacectl.evaluation import evaluate
+from lacectl.lace_geometry import joint_angles
 from lacectl.plots import pyplot, save
 
 ap = argparse.ArgumentParser()
@@ -38,15 +39,19 @@ PARAMS = {
     "pybullet": [("contact-breaking threshold [m]", "backend", "contactBreakingThreshold", [0.001, 0.005, 0.02]),
                  ("contact ERP", "backend", "contactERP", [0.05, 0.2, 0.8]),
                  ("solver iterations", "sim", "solver_iterations", [10, 50, 150]),
-                 ("constraint solver (1 SI, 2 MLCP-PGS)", "backend", "constraintSolverType", [1, 2])],
+                 ("constraint solver (1 SI, 2 MLCP-PGS)", "backend", "constraintSolverType", [1, 2]),
+                 # kd_rot scaled with the step, keeping the explicit PID's kd_rot dt / I at the default's 1.45
+                 ("timestep [s] (kd_rot 0.001 / timestep)", "sim", "timestep", [0.001, 0.00125, 0.0025])],
     "mujoco": [("contact time constant (solref[0]) [s]", "backend", "solref", [[0.01, 1], [0.02, 1], [0.05, 1], [0.1, 1]]),
                ("contact impedance (solimp)", "backend", "solimp", [[0.9, 0.95, 0.001], [0.95, 0.99, 0.001]]),
                ("timestep [s]", "backend", "timestep", [0.001, 0.0025, 0.005]),
                ("solver tolerance", "backend", "tolerance", [1e-8, 1e-4, 1e-2]),
                ("friction cone, impratio", "backend", "cone+impratio", [["pyramidal", 1], ["elliptic", 1], ["elliptic", 10]])],
 }
-DEFAULTS = {"contactBreakingThreshold": 0.005, "contactERP": 0.2, "solver_iterations": 50, "constraintSolverType": 1,
-            "solref": [0.02, 1], "solimp": [0.9, 0.95, 0.001], "timestep": 0.005, "tolerance": 1e-8, "cone+impratio": ["pyramidal", 1]}
+DEFAULTS = {"pybullet": {"contactBreakingThreshold": 0.005, "contactERP": 0.2, "solver_iterations": 50,
+                         "constraintSolverType": 1, "timestep": 0.001},
+            "mujoco": {"solref": [0.02, 1], "solimp": [0.9, 0.95, 0.001], "timestep": 0.005, "tolerance": 1e-8,
+                       "cone+impratio": ["pyramidal", 1]}}
 
 
 def one_core():
@@ -63,11 +68,17 @@ def scene_with(backend, section, key, value):
     scene = lacectl.SceneConfig()
     if section == "sim":
         setattr(scene.sim, key, value)
+        if key == "timestep" and backend == "pybullet":
+            scene.controller.kd_rot *= 0.001 / value
     elif key == "cone+impratio":
         scene.backend = {backend: {"cone": value[0], "impratio": value[1]}}
     else:
         scene.backend = {backend: {key: value}}
     return scene
+
+
+def max_joint_angle(system):
+    return max(float(np.abs(joint_angles(system.lace_links(lace)[1])).max()) for lace in ("left", "right"))
 
 
 def links(backend):
@@ -100,19 +111,25 @@ def params(backend):
             with lacectl.make_system(backend, scene_with(backend, section, key, v)) as s:
                 full = lacectl.run_demonstration(s, demo, stage="all")
                 rate = sum(full.sim_time) / sum(full.wall_time)
-                depth = []          # a second, untimed run: the deepest contact at every update
-                lacectl.run_demonstration(s, demo, stage="all", callback=lambda sy: depth.append(sy.penetration()))
+                depth, bend = [], []    # a second, untimed run: the deepest contact and the largest joint angle
+                lacectl.run_demonstration(s, demo, stage="all", callback=lambda sy: (
+                    depth.append(sy.penetration()), bend.append(max_joint_angle(sy))))
                 touching = [x for x in depth if x > 0] or [0.0]
                 nominal = lacectl.run_demonstration(s, demo, stage=1)
-                ok = sum(lacectl.run_demonstration(s, demo, ic, stage=1).success[1] for ic in conds)
-            rows.append({"parameter": label, "key": key, "value": v, "default": v == DEFAULTS[key],
+                episodes = [lacectl.run_demonstration(s, demo, ic, stage=1) for ic in conds]
+                ok = sum(e.success[1] for e in episodes)
+                diverged = sum("diverged" in (e.failure or "") for e in episodes)
+            rows.append({"parameter": label, "key": key, "value": v, "default": v == DEFAULTS[backend][key],
                          "full_demo_rate": rate, "max_contacts": max(full.contacts),
                          "penetration_median_mm": 1000 * float(np.median(touching)),
                          "penetration_max_mm": 1000 * max(touching),
                          "full_demo_failure": full.failure, "stage1_nominal": bool(nominal.success[1]),
-                         "stage1_successes": ok, "conditions": len(conds)})
+                         "stage1_successes": ok, "stage1_diverged": diverged, "conditions": len(conds),
+                         "max_joint_angle": max(bend),
+                         "over_limit_fraction": float(np.mean(np.array(bend) > s.scene.lace.joint_limit + 0.05))})
             print(f"  {backend} {label} = {v}: full demo {rate:.1f}x, stage 1 nominal {nominal.success[1]}, "
-                  f"{ok}/{len(conds)} benchmark", flush=True)
+                  f"{ok}/{len(conds)} benchmark ({diverged} diverged), joint angles up to {max(bend):.2f} rad",
+                  flush=True)
     return rows
 
 
@@ -159,17 +176,22 @@ def main():
     lines = ["# Contact parameters against rate and success (thesis Tables 2.3, 2.4 analog)", "",
              "Full-demo rate on one core; stage 1 of the open-loop demonstration from the nominal condition and on the "
              "first benchmark conditions; penetration is the deepest contact at each 5 ms update of the full demonstration "
-             "(median over the updates with contact, and max). * marks the backend's default.", ""]
+             "(median over the updates with contact, and max); the joint angle is the largest universal-joint angle of "
+             "either lace over the same run (the limit is 1 rad; the share of updates more than 0.05 rad past it). "
+             "* marks the backend's default.", ""]
     for b, r in results.items():
         if "params" not in r:
             continue
         lines += [f"## {b}", "", "| parameter | value | full demo rate | max contacts | penetration median, max "
-                  "| stage 1 nominal | stage 1 benchmark |", "|---|---|---|---|---|---|---|"]
+                  "| joint angle max (updates over the limit) | stage 1 nominal | stage 1 benchmark (diverged) |",
+                  "|---|---|---|---|---|---|---|---|"]
         for x in r["params"]:
+            bend = (f"{x['max_joint_angle']:.2f} rad ({100 * x['over_limit_fraction']:.0f} %)"
+                    if "max_joint_angle" in x else "-")
             lines.append(f"| {x['parameter']} | {x['value']}{' *' if x['default'] else ''} | {x['full_demo_rate']:.1f}x "
                          f"| {x['max_contacts']} | {x['penetration_median_mm']:.2f}, {x['penetration_max_mm']:.1f} mm "
-                         f"| {'yes' if x['stage1_nominal'] else 'no'} "
-                         f"| {x['stage1_successes']} / {x['conditions']} |")
+                         f"| {bend} | {'yes' if x['stage1_nominal'] else 'no'} "
+                         f"| {x['stage1_successes']} / {x['conditions']} ({x.get('stage1_diverged', '-')}) |")
         lines.append("")
     (OUT / "contact_params.md").write_text("\n".join(lines))
     print(f"wrote {RESULTS}, rate_vs_links.png, contact_params.md")

@@ -82,3 +82,12 @@ def hanging_angles(R_anchor, n_links):
         a, b, R = _universal(R, target)
         angles += [a, b]
     return angles
+
+
+def joint_angles(rots: np.ndarray) -> np.ndarray:
+    """Universal-joint angles (n - 1, 2) between consecutive link frames (n, 3, 3): about
+    the parent's x, then y, the inverse of the kinematics above. Any backend's lace links
+    give them, so joint-limit violations can be compared across engines."""
+    rel = np.einsum("nji,njk->nik", rots[:-1], rots[1:])       # R_parent^T R_child = Rx(a) Ry(b)
+    return np.stack([np.arctan2(rel[:, 2, 1], rel[:, 1, 1]),
+                     np.arcsin(np.clip(rel[:, 0, 2], -1.0, 1.0))], axis=1)

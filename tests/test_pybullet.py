@@ -1,16 +1,30 @@
 """What is particular to the PyBullet backend (the shared behaviour is in tests/conformance/)."""
+import pytest
+
 import lacectl
 from lacectl import Move, SceneConfig
-from lacectl.rollout import rollout
 
 
-def test_explicit_damping_past_its_limit_diverges_and_is_reported():
+@pytest.mark.parametrize("field, value, timestep, message", [
+    ("kd", 5000.0, 0.001, r"scene.controller.kd = 5000.0: .* kd \* sim.timestep / 1.1 kg = 4.55 must stay below 2"),
+    # the original's rotational damping, and the default one at 2.5 ms
+    ("kd_rot", 10.0, 0.001, r"scene.controller.kd_rot = 10.0: .* = 14.4 must stay below 2"),
+    ("kd_rot", 1.0, 0.0025, r"scene.controller.kd_rot = 1.0: .* = 3.61 must stay below 2; .* \(max 0.00138 s\)"),
+])
+def test_explicit_damping_past_its_stability_limit_is_a_config_error(field, value, timestep, message):
     scene = SceneConfig()
-    scene.controller.kd = 5000.0      # PyBullet applies the PID explicitly: kd dt / m > 2 is unstable
+    setattr(scene.controller, field, value)
+    scene.sim.timestep = timestep
+    with pytest.raises(lacectl.ConfigError, match=message):
+        lacectl.make_system("pybullet", scene)
+
+
+def test_damping_just_inside_its_limit_runs_a_move():
+    scene = SceneConfig()
+    scene.sim.timestep = 0.00125      # kd_rot dt / I = 1.81: inside the limit, and the move settles
     with lacectl.make_system("pybullet", scene) as s:
-        move = Move.from_arms([0, 0, 0.05, 0], [0, 0, 0.05, 0])
-        traj = rollout(s, lacectl.OpenLoopPolicy([move] * 3), None, stage_ends={1: 3})
-    assert "diverged" in traj.failure and traj.success == {1: False}
+        res = s.move(Move.from_arms([0, 0, 0.05, 0], [0, 0, 0.05, 0]))
+    assert res.settled and not res.diverged
 
 
 def test_engine_extras_reach_bullet():
@@ -22,8 +36,27 @@ def test_engine_extras_reach_bullet():
 
 
 def test_a_lace_longer_than_a_bullet_multibody_is_a_config_error():
-    import pytest
     scene = SceneConfig()
     scene.lace.link_lengths = tuple([0.021] * 65)
     with pytest.raises(lacectl.ConfigError, match="65 links per lace; PyBullet's multibody holds at most 64"):
         lacectl.make_system("pybullet", scene)
+
+
+def test_a_timestep_that_does_not_divide_the_control_update_is_a_config_error():
+    scene = SceneConfig()
+    scene.sim.timestep = 0.002     # 5 ms updates would silently become 4 ms, and the setpoints 20 % slow
+    with pytest.raises(lacectl.ConfigError, match="scene.sim.timestep = 0.002: controller.update_period 0.005"):
+        lacectl.make_system("pybullet", scene)
+    scene.sim.timestep = 0.00125
+    lacectl.make_system("pybullet", scene).close()
+
+
+def test_joint_angles_from_link_frames_are_bullets_joint_positions():
+    import numpy as np
+    from lacectl.lace_geometry import joint_angles
+    with lacectl.make_system("pybullet") as s:
+        s.reset(lacectl.load_condition_set("benchmark")[2])
+        s.move(Move.from_arms([0.05, 0, 0, 0], [-0.05, 0, 0, 0]))
+        for lace, body in zip(("left", "right"), s.laces):
+            q = [j[0] for j in s.client.getJointStates(body, list(range(s.client.getNumJoints(body))))]
+            np.testing.assert_allclose(joint_angles(s.lace_links(lace)[1]), np.reshape(q, (-1, 2)), atol=2e-3)

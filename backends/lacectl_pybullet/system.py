@@ -100,9 +100,18 @@ class PyBulletShoeSystem(ShoeSystem):
         if n > MAX_LINKS_PER_LACE:
             raise ConfigError(f"scene.lace.link_lengths: {n} links per lace; PyBullet's multibody holds at most "
                               f"{MAX_LINKS_PER_LACE}")
+        ratio = scene.controller.update_period / self.dt
+        if abs(ratio - round(ratio)) > 1e-6:   # the setpoints advance max_speed * update_period per update
+            raise ConfigError(f"scene.sim.timestep = {self.dt}: controller.update_period "
+                              f"{scene.controller.update_period} must be a whole number of timesteps")
         self.client = _quiet_client()
         extras = {**ENGINE_DEFAULTS, **scene.backend.get("pybullet", {})}
         self._build(extras)
+        try:
+            self._check_explicit_damping()
+        except ConfigError:
+            self.close()
+            raise
         self._world_state = self.client.saveState()
         self._time = 0.0
         self.reset()
@@ -136,6 +145,22 @@ class PyBulletShoeSystem(ShoeSystem):
         self._real_links = [-1] + [2 * i - 1 for i in range(1, n)]
         self._lace_joints = list(range(2 * (n - 1)))
         self._bodies = {"grippers": [gr.body for gr in self.grippers], "laces": self.laces}
+
+    def _check_explicit_damping(self):
+        """The PID's force is applied explicitly, so its damping must keep kd dt / inertia below 2, or
+        every step overshoots the last (the gripper body's smallest moment, about its x axis, sets the
+        rotational limit: kd_rot 1 is 1.45 at 1 ms and 3.6 at 2.5 ms). The full condition for the
+        explicit PD is kp dt^2 / I + 2 kd dt / I < 4; with these gains the damping dominates it, and
+        a stiffness past it is left to diverge and be reported."""
+        c, cfg, body = self.client, self.scene.controller, self.grippers[0].body
+        infos = [c.getDynamicsInfo(body, j) for j in (-1, 0, 1)]
+        mass = sum(i[0] for i in infos)
+        inertia = min(sum(i[2][k] for i in infos) for k in range(3))
+        for name, kd, m, unit in (("kd", cfg.kd, mass, "kg"), ("kd_rot", cfg.kd_rot, inertia, "kg m^2")):
+            if kd * self.dt / m >= 2:
+                raise ConfigError(f"scene.controller.{name} = {kd}: PyBullet applies the gripper PID explicitly, "
+                                  f"and {name} * sim.timestep / {m:.3g} {unit} = {kd * self.dt / m:.3g} must stay "
+                                  f"below 2; lower {name} or sim.timestep (max {2 * m / kd:.3g} s)")
 
     def _build_lace(self, side, color):
         c, la = self.client, self.scene.lace
@@ -228,6 +253,11 @@ class PyBulletShoeSystem(ShoeSystem):
         bodies = [gr.body for gr in self.grippers]
         settle2 = cfg.settle_speed ** 2
         max_contacts, t0 = 0, self._time
+        # the per-step calls go to pybullet directly: BulletClient's per-call attribute lookup
+        # was a tenth of the Python time
+        cid, step_simulation = c._client, pb.stepSimulation
+        get_pose, get_velocity = pb.getBasePositionAndOrientation, pb.getBaseVelocity
+        apply_force, apply_torque = pb.applyExternalForce, pb.applyExternalTorque
         for step in range(n_steps):
             if step % per_update == 0:
                 for gr in self.grippers:
@@ -248,13 +278,13 @@ class PyBulletShoeSystem(ShoeSystem):
                         if all(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] < settle2 for v in vels):
                             return MoveResult(True, False, "settled", self._time - t0, max_contacts)
             for gr in self.grippers:
-                pos, quat = c.getBasePositionAndOrientation(gr.body)
-                vel, omega = c.getBaseVelocity(gr.body)
+                pos, quat = get_pose(gr.body, physicsClientId=cid)
+                vel, omega = get_velocity(gr.body, physicsClientId=cid)
                 sp = gr.setpoint.current
                 force, torque = gr.pid(pos, quat, vel, omega, sp[:3], gr.quat)
-                c.applyExternalForce(gr.body, -1, force, pos, pb.WORLD_FRAME)
-                c.applyExternalTorque(gr.body, -1, torque, pb.WORLD_FRAME)
-            c.stepSimulation()
+                apply_force(gr.body, -1, force, pos, pb.WORLD_FRAME, physicsClientId=cid)
+                apply_torque(gr.body, -1, torque, pb.WORLD_FRAME, physicsClientId=cid)
+            step_simulation(physicsClientId=cid)
             self._time += self.dt
         reason = self._divergence()
         if reason:

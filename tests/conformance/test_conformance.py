@@ -7,7 +7,7 @@ import pytest
 
 import lacectl
 from lacectl import Move, SceneConfig, load_condition_set
-from lacectl.lace_geometry import KEYPOINT_SPACING
+from lacectl.lace_geometry import KEYPOINT_SPACING, joint_angles
 from lacectl.primitives import MoveError
 from lacectl.rollout import rollout
 from lacectl.system import ShoeSystem, SystemInfo
@@ -82,12 +82,14 @@ def test_gripper_tracks_a_commanded_displacement(system):
     np.testing.assert_allclose(obs.gripper_rotations, system.reset().gripper_rotations, atol=0.01)
 
 
-def test_lace_length_kept_while_grippers_push_it(system, demo):
+def test_lace_length_and_joint_limits_kept_while_grippers_push_it(system, demo):
     traj = rollout(system, demo.policy(1), load_condition_set("benchmark")[0], stage_ends=demo.stage_ends(1))
     assert max(traj.contacts) > 0          # the grippers did touch the laces
     for obs in traj.observations:
         assert np.all(arc_spacing(obs.keypoints) <= KEYPOINT_SPACING + 1e-4)
     assert system.lace_defect() == ""
+    for lace in ("left", "right"):
+        assert np.abs(joint_angles(system.lace_links(lace)[1])).max() < system.scene.lace.joint_limit + 0.05
 
 
 def test_stage1_succeeds_from_nominal(system, demo):
