@@ -48,7 +48,8 @@ PARAMS = {
                ("solver tolerance", "backend", "tolerance", [1e-8, 1e-4, 1e-2]),
                ("friction cone, impratio", "backend", "cone+impratio", [["pyramidal", 1], ["elliptic", 1], ["elliptic", 10]])],
 }
-DEFAULTS = {"pybullet": {"contactBreakingThreshold": 0.005, "contactERP": 0.2, "solver_iterations": 50,
+# contactERP: None, Bullet's own, which no row sets (0.2 and 0.8 both differ from leaving it unset)
+DEFAULTS = {"pybullet": {"contactBreakingThreshold": 0.005, "contactERP": None, "solver_iterations": 50,
                          "constraintSolverType": 1, "timestep": 0.001},
             "mujoco": {"solref": [0.02, 1], "solimp": [0.9, 0.95, 0.001], "timestep": 0.005, "tolerance": 1e-8,
                        "cone+impratio": ["pyramidal", 1]}}
