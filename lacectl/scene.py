@@ -116,6 +116,7 @@ class SimConfig:
     settle_time: float = _num(0.5, 0, doc="s the laces settle after an initial condition")
     max_speed: float = _num(20.0, 0, lo_open=True, doc="m/s above which a body has diverged")
     max_link_gap: float = _num(0.01, 0, lo_open=True, doc="m: lace links further apart are torn")
+    max_joint_excess: float = _num(0.5, 0, lo_open=True, doc="rad past lace.joint_limit at which a lace is broken")
 
 
 @dataclass

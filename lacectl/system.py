@@ -8,11 +8,12 @@ backend reports them the same way.
 from __future__ import annotations
 
 import abc
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .lace_geometry import LaceGeometry
+from .lace_geometry import LaceGeometry, joint_angles
 from .primitives import Move
 from .scene import SceneConfig
 
@@ -149,14 +150,19 @@ class ShoeSystem(abc.ABC):
         return Frame(p, r)
 
     def lace_defect(self) -> str:
-        """'' if the laces are sound, else why not (NaN, torn link)."""
+        """'' if the laces are sound, else why not (NaN, a torn link, a joint far past its limit:
+        the solver has lost the lace, as PyBullet does with too few iterations or too long a step)."""
+        sim, limit = self.scene.sim, self.scene.lace.joint_limit
         for lace in LACES:
             starts, rots = self.lace_links(lace)
             if not (np.all(np.isfinite(starts)) and np.all(np.isfinite(rots))):
                 return f"{lace} lace state is not finite"
             gap = self.geometry.max_gap(starts, rots)
-            if gap > self.scene.sim.max_link_gap:
+            if gap > sim.max_link_gap:
                 return f"{lace} lace torn: links {gap:.3f} m apart"
+            bend = float(np.abs(joint_angles(rots)).max()) if limit < math.pi else 0.0
+            if bend > limit + sim.max_joint_excess:
+                return f"{lace} lace broke its joint limit: a joint at {bend:.2f} rad, limit {limit} rad"
         return ""
 
     def __enter__(self):

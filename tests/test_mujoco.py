@@ -88,3 +88,11 @@ def test_one_scene_file_serves_both_backends(tmp_path):
         assert s.engine["solref"] == [0.05, 1.0] and s.model.geom_friction[s.model.geom_bodyid == s._lace_bodies[0][2]][0, 0] == 0.7
     with lacectl.make_system("pybullet", loaded) as s:
         assert s.client.getDynamicsInfo(s.laces[0], 1)[1] == 0.7      # lateral friction
+
+
+def test_a_joint_far_past_its_limit_is_a_lace_defect():
+    with lacectl.make_system("mujoco") as s:
+        assert s.lace_defect() == ""
+        s.data.qpos[s._lace_qpos[0][6]] = -1.6                # x joint of left link 4
+        mujoco.mj_forward(s.model, s.data)
+        assert s.lace_defect() == "left lace broke its joint limit: a joint at 1.60 rad, limit 1.0 rad"

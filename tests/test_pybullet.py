@@ -60,3 +60,12 @@ def test_joint_angles_from_link_frames_are_bullets_joint_positions():
         for lace, body in zip(("left", "right"), s.laces):
             q = [j[0] for j in s.client.getJointStates(body, list(range(s.client.getNumJoints(body))))]
             np.testing.assert_allclose(joint_angles(s.lace_links(lace)[1]), np.reshape(q, (-1, 2)), atol=2e-3)
+
+
+def test_a_joint_far_past_its_limit_is_a_lace_defect():
+    with lacectl.make_system("pybullet") as s:
+        assert s.lace_defect() == ""
+        s.client.resetJointState(s.laces[1], 6, 1.4)          # x joint of link 4: 0.4 past, inside the margin
+        assert s.lace_defect() == ""
+        s.client.resetJointState(s.laces[1], 6, 1.6)
+        assert s.lace_defect() == "right lace broke its joint limit: a joint at 1.60 rad, limit 1.0 rad"

@@ -33,6 +33,7 @@ def test_yaml_round_trip(tmp_path):
     ({"shoe": {"center": [0, 0]}}, "scene.shoe.center = [0, 0]: expected 3 numbers, got 2"),
     ({"sim": {"timestep": math.nan}}, "scene.sim.timestep = nan: must be finite"),
     ({"sim": {"solver_iterations": 2.5}}, "scene.sim.solver_iterations = 2.5: expected an integer"),
+    ({"sim": {"max_joint_excess": 0}}, "scene.sim.max_joint_excess = 0: must be > 0"),
     ({"controller": {"kp": "high"}}, "scene.controller.kp = 'high': expected a number"),
     ({"controller": {"gravity_compensation": 1}}, "expected true or false"),
     ({"lace": {"radiu": 0.01}}, "scene.lace: unknown field 'radiu'"),
