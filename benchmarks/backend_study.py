@@ -23,7 +23,6 @@ import numpy as np
 import lacectl
 from lacectl.demonstration import Demonstration
 from lacectl.evaluation import evaluate
-from lacectl.lace_geometry import joint_angles
 from lacectl.plots import pyplot, save
 
 ap = argparse.ArgumentParser()
@@ -78,10 +77,6 @@ def scene_with(backend, section, key, value):
     return scene
 
 
-def max_joint_angle(system):
-    return max(float(np.abs(joint_angles(system.lace_links(lace)[1])).max()) for lace in ("left", "right"))
-
-
 def links(backend):
     demo = Demonstration.load(f"{backend}-open-loop")
     rows = []
@@ -114,7 +109,7 @@ def params(backend):
                 rate = sum(full.sim_time) / sum(full.wall_time)
                 depth, bend = [], []    # a second, untimed run: the deepest contact and the largest joint angle
                 lacectl.run_demonstration(s, demo, stage="all", callback=lambda sy: (
-                    depth.append(sy.penetration()), bend.append(max_joint_angle(sy))))
+                    depth.append(sy.penetration()), bend.append(max(sy.joint_bend("left"), sy.joint_bend("right")))))
                 touching = [x for x in depth if x > 0] or [0.0]
                 nominal = lacectl.run_demonstration(s, demo, stage=1)
                 episodes = [lacectl.run_demonstration(s, demo, ic, stage=1) for ic in conds]

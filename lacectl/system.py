@@ -74,6 +74,10 @@ class SystemInfo:
     extras: dict = field(default_factory=dict)
 
 
+def _max_angle(rots) -> float:
+    return float(np.abs(joint_angles(rots)).max())
+
+
 class ShoeSystem(abc.ABC):
     """A shoe scene built once; reset() returns it to an initial condition."""
 
@@ -149,6 +153,10 @@ class ShoeSystem(abc.ABC):
         p, r = self.geometry.frame_at(starts, rots, s)
         return Frame(p, r)
 
+    def joint_bend(self, lace: str) -> float:
+        """The largest universal-joint angle along `lace` (rad), from its link frames."""
+        return _max_angle(self.lace_links(lace)[1])
+
     def lace_defect(self) -> str:
         """'' if the laces are sound, else why not (NaN, a torn link, a joint far past its limit:
         the solver has lost the lace, as PyBullet does with too few iterations or too long a step)."""
@@ -160,8 +168,8 @@ class ShoeSystem(abc.ABC):
             gap = self.geometry.max_gap(starts, rots)
             if gap > sim.max_link_gap:
                 return f"{lace} lace torn: links {gap:.3f} m apart"
-            bend = float(np.abs(joint_angles(rots)).max()) if limit < math.pi else 0.0
-            if bend > limit + sim.max_joint_excess:
+            bend = _max_angle(rots)
+            if limit < math.pi and bend > limit + sim.max_joint_excess:
                 return f"{lace} lace broke its joint limit: a joint at {bend:.2f} rad, limit {limit} rad"
         return ""
 

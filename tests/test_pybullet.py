@@ -1,8 +1,10 @@
 """What is particular to the PyBullet backend (the shared behaviour is in tests/conformance/)."""
+import numpy as np
 import pytest
 
 import lacectl
 from lacectl import Move, SceneConfig
+from lacectl.lace_geometry import joint_angles
 
 
 @pytest.mark.parametrize("field, value, timestep, message", [
@@ -52,8 +54,6 @@ def test_a_timestep_that_does_not_divide_the_control_update_is_a_config_error():
 
 
 def test_joint_angles_from_link_frames_are_bullets_joint_positions():
-    import numpy as np
-    from lacectl.lace_geometry import joint_angles
     with lacectl.make_system("pybullet") as s:
         s.reset(lacectl.load_condition_set("benchmark")[2])
         s.move(Move.from_arms([0.05, 0, 0, 0], [-0.05, 0, 0, 0]))

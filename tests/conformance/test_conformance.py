@@ -7,7 +7,7 @@ import pytest
 
 import lacectl
 from lacectl import Move, SceneConfig, load_condition_set
-from lacectl.lace_geometry import KEYPOINT_SPACING, joint_angles
+from lacectl.lace_geometry import KEYPOINT_SPACING
 from lacectl.primitives import MoveError
 from lacectl.rollout import rollout
 from lacectl.system import ShoeSystem, SystemInfo
@@ -89,7 +89,7 @@ def test_lace_length_and_joint_limits_kept_while_grippers_push_it(system, demo):
         assert np.all(arc_spacing(obs.keypoints) <= KEYPOINT_SPACING + 1e-4)
     assert system.lace_defect() == ""
     for lace in ("left", "right"):
-        assert np.abs(joint_angles(system.lace_links(lace)[1])).max() < system.scene.lace.joint_limit + 0.05
+        assert system.joint_bend(lace) < system.scene.lace.joint_limit + 0.05
 
 
 def test_stage1_succeeds_from_nominal(system, demo):
