@@ -11,7 +11,7 @@ from lacectl.lace_geometry import joint_angles
     ("kd", 5000.0, 0.001, r"scene.controller.kd = 5000.0: .* kd \* sim.timestep / 1.1 kg = 4.55 must stay below 2"),
     # the original's rotational damping, and the default one at 2.5 ms
     ("kd_rot", 10.0, 0.001, r"scene.controller.kd_rot = 10.0: .* = 14.4 must stay below 2"),
-    ("kd_rot", 1.0, 0.0025, r"scene.controller.kd_rot = 1.0: .* = 3.61 must stay below 2; .* \(max 0.00138 s\)"),
+    ("kd_rot", 1.0, 0.0025, r"scene.controller.kd_rot = 1.0: .* = 3.61 must stay below 2; .* \(at most 0.00125 s, 4 steps a control update\)"),
 ])
 def test_explicit_damping_past_its_stability_limit_is_a_config_error(field, value, timestep, message):
     scene = SceneConfig()

@@ -158,9 +158,11 @@ class PyBulletShoeSystem(ShoeSystem):
         inertia = min(sum(i[2][k] for i in infos) for k in range(3))
         for name, kd, m, unit in (("kd", cfg.kd, mass, "kg"), ("kd_rot", cfg.kd_rot, inertia, "kg m^2")):
             if kd * self.dt / m >= 2:
+                steps = math.floor(cfg.update_period * kd / (2 * m)) + 1      # per update, the fewest stable
                 raise ConfigError(f"scene.controller.{name} = {kd}: PyBullet applies the gripper PID explicitly, "
                                   f"and {name} * sim.timestep / {m:.3g} {unit} = {kd * self.dt / m:.3g} must stay "
-                                  f"below 2; lower {name} or sim.timestep (max {2 * m / kd:.3g} s)")
+                                  f"below 2; lower {name} or sim.timestep (at most {cfg.update_period / steps:.3g} s, "
+                                  f"{steps} steps a control update)")
 
     def _build_lace(self, side, color):
         c, la = self.client, self.scene.lace
