@@ -9,6 +9,18 @@ from __future__ import annotations
 
 import math
 
+from .scene import ConfigError
+
+
+def steps_per_update(cfg, dt: float, field: str) -> int:
+    """Physics steps per setpoint update. The setpoints advance max_speed * update_period each
+    update, so the update must be a whole number of steps; `field` names the timestep's setting."""
+    ratio = cfg.update_period / dt
+    if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+        raise ConfigError(f"{field} = {dt!r}: controller.update_period {cfg.update_period} must be a whole "
+                          f"number of timesteps")
+    return int(round(ratio))
+
 
 class SetpointGenerator:
     """Intermediate target for one gripper: position (3) and width, rate limited."""

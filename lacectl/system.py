@@ -74,6 +74,10 @@ class SystemInfo:
     extras: dict = field(default_factory=dict)
 
 
+# the camera both backends' render() start from: the shoe, both laces and both grippers in view
+DEFAULT_CAMERA = {"target": [0.0, 0.0, 0.2], "distance": 1.45, "yaw": 60.0, "pitch": -15.0}
+
+
 def _max_angle(rots) -> float:
     return float(np.abs(joint_angles(rots)).max())
 

@@ -25,11 +25,11 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from lacectl.conditions import InitialCondition  # noqa: E402
-from lacectl.gripper_control import SetpointGenerator, set_move_goals  # noqa: E402
+from lacectl.gripper_control import SetpointGenerator, set_move_goals, steps_per_update  # noqa: E402
 from lacectl.lace_geometry import hanging_angles  # noqa: E402
 from lacectl.primitives import Move  # noqa: E402
 from lacectl.scene import ConfigError  # noqa: E402
-from lacectl.system import MoveResult, Observation, ShoeSystem, SystemInfo  # noqa: E402
+from lacectl.system import DEFAULT_CAMERA, MoveResult, Observation, ShoeSystem, SystemInfo  # noqa: E402
 
 SIDES = (-1.0, 1.0)           # left lace / gripper on -y, right on +y
 NAMES = ("left", "right")
@@ -69,10 +69,7 @@ def engine_settings(scene) -> dict:
         out["timestep"] = scene.sim.timestep
     if not (isinstance(out["timestep"], (int, float)) and 0 < out["timestep"] <= 0.01):
         raise ConfigError(f"scene.backend.mujoco.timestep = {out['timestep']!r}: must be in (0, 0.01] s")
-    ratio = scene.controller.update_period / out["timestep"]
-    if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
-        raise ConfigError(f"scene.backend.mujoco.timestep = {out['timestep']!r}: controller.update_period "
-                          f"{scene.controller.update_period} must be a whole number of timesteps")
+    steps_per_update(scene.controller, out["timestep"], "scene.backend.mujoco.timestep")
     if out["solref"][0] < 2 * out["timestep"]:
         raise ConfigError(f"scene.backend.mujoco.solref = {list(out['solref'])!r}: the time constant must be "
                           f">= 2 x timestep = {2 * out['timestep']}")
@@ -216,6 +213,7 @@ class MuJoCoShoeSystem(ShoeSystem):
         super().__init__(scene)
         self.engine = engine_settings(scene)
         self.dt = float(self.engine["timestep"])
+        self._per_update = steps_per_update(scene.controller, self.dt, "scene.backend.mujoco.timestep")
         self.model = mujoco.MjModel.from_xml_string(scene_xml(scene, self.engine))
         # a bad acceleration leaves the state as it is (reported as divergence), not silently reset
         self.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
@@ -321,7 +319,7 @@ class MuJoCoShoeSystem(ShoeSystem):
     def _run(self, duration, stop_when_settled, callback=None):
         """Step the physics for up to `duration` sim seconds, the controllers every update period."""
         m, d, cfg = self.model, self.data, self.scene.controller
-        per_update = max(1, int(round(cfg.update_period / self.dt)))
+        per_update = self._per_update
         n_updates = int(math.ceil(round(duration / self.dt) / per_update))
         settle2 = cfg.settle_speed ** 2
         max_contacts, t0, interval = 0, self._time, per_update * self.dt
@@ -426,8 +424,7 @@ class MuJoCoShoeSystem(ShoeSystem):
         self.integrals = [list(i) for i in integrals]
 
     def render(self, width=640, height=480, camera=None) -> np.ndarray:
-        cam = {"target": [0.0, 0.0, 0.2], "distance": 1.45, "yaw": 60.0, "pitch": -15.0}
-        cam.update(camera or {})
+        cam = {**DEFAULT_CAMERA, **(camera or {})}
         key = (width, height)
         if key not in self._renderers:
             self._renderers[key] = _offscreen_renderer(self.model, width, height)

@@ -17,11 +17,11 @@ import pybullet as pb
 from pybullet_utils.bullet_client import BulletClient
 
 from lacectl.conditions import InitialCondition
-from lacectl.gripper_control import SetpointGenerator, SpatialPID, set_move_goals
+from lacectl.gripper_control import SetpointGenerator, SpatialPID, set_move_goals, steps_per_update
 from lacectl.lace_geometry import hanging_angles
 from lacectl.primitives import Move
 from lacectl.scene import ConfigError
-from lacectl.system import MoveResult, Observation, ShoeSystem, SystemInfo
+from lacectl.system import DEFAULT_CAMERA, MoveResult, Observation, ShoeSystem, SystemInfo
 
 LACE_COLORS = ([0.85, 0.2, 0.15, 1], [0.15, 0.35, 0.85, 1])
 SIDES = (-1.0, 1.0)  # left lace / gripper on -y, right on +y
@@ -100,10 +100,7 @@ class PyBulletShoeSystem(ShoeSystem):
         if n > MAX_LINKS_PER_LACE:
             raise ConfigError(f"scene.lace.link_lengths: {n} links per lace; PyBullet's multibody holds at most "
                               f"{MAX_LINKS_PER_LACE}")
-        ratio = scene.controller.update_period / self.dt
-        if abs(ratio - round(ratio)) > 1e-6:   # the setpoints advance max_speed * update_period per update
-            raise ConfigError(f"scene.sim.timestep = {self.dt}: controller.update_period "
-                              f"{scene.controller.update_period} must be a whole number of timesteps")
+        self._per_update = steps_per_update(scene.controller, self.dt, "scene.sim.timestep")
         self.client = _quiet_client()
         extras = {**ENGINE_DEFAULTS, **scene.backend.get("pybullet", {})}
         self._build(extras)
@@ -250,7 +247,7 @@ class PyBulletShoeSystem(ShoeSystem):
     def _run(self, duration, stop_when_settled, callback=None):
         """Step the physics with the controllers for up to `duration` sim seconds."""
         c, cfg = self.client, self.scene.controller
-        per_update = max(1, int(round(cfg.update_period / self.dt)))
+        per_update = self._per_update
         n_steps = int(round(duration / self.dt))
         bodies = [gr.body for gr in self.grippers]
         settle2 = cfg.settle_speed ** 2
@@ -360,8 +357,7 @@ class PyBulletShoeSystem(ShoeSystem):
             gr.pid.integral = list(integral)
 
     def render(self, width=640, height=480, camera=None) -> np.ndarray:
-        cam = {"target": [0.0, 0.0, 0.2], "distance": 1.45, "yaw": 60.0, "pitch": -15.0}
-        cam.update(camera or {})
+        cam = {**DEFAULT_CAMERA, **(camera or {})}
         view = self.client.computeViewMatrixFromYawPitchRoll(cam["target"], cam["distance"], cam["yaw"],
                                                              cam["pitch"], 0.0, 2)
         proj = self.client.computeProjectionMatrixFOV(50.0, width / height, 0.05, 10.0)
