@@ -39,17 +39,20 @@ PARAMS = {
                  ("contact ERP", "backend", "contactERP", [0.05, 0.2, 0.8]),
                  ("solver iterations", "sim", "solver_iterations", [10, 50, 150]),
                  ("constraint solver (1 SI, 2 MLCP-PGS)", "backend", "constraintSolverType", [1, 2]),
+                 # the solver stops early once its squared residual falls below this
+                 ("solver residual threshold", "backend", "solverResidualThreshold", [1e-4, 1e-2]),
                  # kd_rot scaled with the step, keeping the explicit PID's kd_rot dt / I at the default's 1.45
-                 ("timestep [s] (kd_rot 0.001 / timestep)", "sim", "timestep", [0.001, 0.00125, 0.0025])],
+                 ("timestep [s] (kd_rot 0.001 / timestep)", "sim", "timestep", [0.001, 0.00125, 0.005 / 3, 0.0025])],
     "mujoco": [("contact time constant (solref[0]) [s]", "backend", "solref", [[0.01, 1], [0.02, 1], [0.05, 1], [0.1, 1]]),
                ("contact impedance (solimp)", "backend", "solimp", [[0.9, 0.95, 0.001], [0.95, 0.99, 0.001]]),
                ("timestep [s]", "backend", "timestep", [0.001, 0.0025, 0.005]),
                ("solver tolerance", "backend", "tolerance", [1e-8, 1e-4, 1e-2]),
                ("friction cone, impratio", "backend", "cone+impratio", [["pyramidal", 1], ["elliptic", 1], ["elliptic", 10]])],
 }
-# contactERP: None, Bullet's own, which no row sets (0.2 and 0.8 both differ from leaving it unset)
+# contactERP and solverResidualThreshold: None, Bullet's own, which no row sets (contact ERP 0.2 and 0.8 both
+# differ from leaving it unset)
 DEFAULTS = {"pybullet": {"contactBreakingThreshold": 0.005, "contactERP": None, "solver_iterations": 50,
-                         "constraintSolverType": 1, "timestep": 0.001},
+                         "constraintSolverType": 1, "solverResidualThreshold": None, "timestep": 0.001},
             "mujoco": {"solref": [0.02, 1], "solimp": [0.9, 0.95, 0.001], "timestep": 0.005, "tolerance": 1e-8,
                        "cone+impratio": ["pyramidal", 1]}}
 
@@ -129,6 +132,15 @@ def params(backend):
     return rows
 
 
+def full_demo_outcome(failure: str) -> str:
+    """', diverged in move 8', ', tie check fails' (stage 2) or ', stage 1 fails' for a full demonstration
+    that did not pass; '' if it did."""
+    where = failure.split(":")[0]
+    if "diverged" in failure:
+        return f", diverged in {where}"
+    return ", tie check fails" if where == "stage 2" else f", {where} fails" if failure else ""
+
+
 def benchmark(backend):
     t = time.perf_counter()
     res = evaluate("open-loop", "benchmark", stage=1, backend=backend, executor="process", workers=len(CORES) or None)
@@ -170,10 +182,11 @@ def main():
         ax.legend(fontsize=8)
         save(fig, OUT / "rate_vs_links.png")
     lines = ["# Contact parameters against rate and success (thesis Tables 2.3, 2.4 analog)", "",
-             "Full-demo rate on one core; stage 1 of the open-loop demonstration from the nominal condition and on the "
-             "first benchmark conditions; penetration is the deepest contact at each 5 ms update of the full demonstration "
-             "(median over the updates with contact, and max); the joint angle is the largest universal-joint angle of "
-             "either lace over the same run (the limit is 1 rad; the share of updates more than 0.05 rad past it). "
+             "Full-demo rate on one core (over the sim time it ran, with where it diverged or which check failed); "
+             "stage 1 of the open-loop demonstration from the nominal condition and on the first benchmark conditions; "
+             "penetration is the deepest contact at each 5 ms update of the full demonstration (median over the "
+             "updates with contact, and max); the joint angle is the largest universal-joint angle of either lace "
+             "over the same run (the limit is 1 rad; the share of updates more than 0.05 rad past it). "
              "* marks the backend's default.", ""]
     for b, r in results.items():
         if "params" not in r:
@@ -184,7 +197,9 @@ def main():
         for x in r["params"]:
             bend = (f"{x['max_joint_angle']:.2f} rad ({100 * x['over_limit_fraction']:.0f} %)"
                     if "max_joint_angle" in x else "-")
-            lines.append(f"| {x['parameter']} | {x['value']}{' *' if x['default'] else ''} | {x['full_demo_rate']:.1f}x "
+            value = f"{x['value']:.4g}" if isinstance(x["value"], float) else x["value"]
+            lines.append(f"| {x['parameter']} | {value}{' *' if x['default'] else ''} | {x['full_demo_rate']:.1f}x"
+                         f"{full_demo_outcome(x.get('full_demo_failure') or '')} "
                          f"| {x['max_contacts']} | {x['penetration_median_mm']:.2f}, {x['penetration_max_mm']:.1f} mm "
                          f"| {bend} | {'yes' if x['stage1_nominal'] else 'no'} "
                          f"| {x['stage1_successes']} / {x['conditions']} ({x.get('stage1_diverged', '-')}) |")
