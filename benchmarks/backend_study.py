@@ -10,7 +10,7 @@
 Rates are measured on one core. Writes benchmarks/results/backend_study.json,
 rate_vs_links.png and contact_params.md.
 Usage: python benchmarks/backend_study.py [--backend pybullet mujoco] [--conditions 20]
-       [--only links params benchmark]
+       [--only links params benchmark] [--keys timestep ...]
 """
 import argparse
 import json
@@ -29,6 +29,8 @@ ap = argparse.ArgumentParser()
 ap.add_argument("--backend", nargs="+", default=sorted(lacectl.available_backends()))
 ap.add_argument("--conditions", type=int, default=20)
 ap.add_argument("--only", nargs="+", default=["links", "params", "benchmark"])
+ap.add_argument("--keys", nargs="+", help="with params: run only the rows of these settings (e.g. timestep), "
+                "keeping the other rows from the JSON")
 OUT = Path(__file__).parent / "results"
 RESULTS = OUT / "backend_study.json"
 CORES = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
@@ -41,8 +43,13 @@ PARAMS = {
                  ("constraint solver (1 SI, 2 MLCP-PGS)", "backend", "constraintSolverType", [1, 2]),
                  # the solver stops early once its squared residual falls below this
                  ("solver residual threshold", "backend", "solverResidualThreshold", [1e-4, 1e-2]),
+                 # Bullet's numNonContactInnerIterations: passes over the joint limits and motors in each iteration
+                 ("solver iterations, non-contact passes each", "backend", "iterations+inner",
+                  [[50, 1], [20, 1], [20, 3], [10, 5]]),
                  # kd_rot scaled with the step, keeping the explicit PID's kd_rot dt / I at the default's 1.45
-                 ("timestep [s] (kd_rot 0.001 / timestep)", "sim", "timestep", [0.001, 0.00125, 0.005 / 3, 0.0025])],
+                 ("timestep [s] (kd_rot 0.001 / timestep)", "sim", "timestep", [0.001, 0.00125, 0.005 / 3, 0.0025]),
+                 ("timestep [s] at 20 iterations, 3 non-contact passes", "backend", "timestep+fast solver",
+                  [0.001, 0.00125, 0.005 / 3])],
     "mujoco": [("contact time constant (solref[0]) [s]", "backend", "solref", [[0.01, 1], [0.02, 1], [0.05, 1], [0.1, 1]]),
                ("contact impedance (solimp)", "backend", "solimp", [[0.9, 0.95, 0.001], [0.95, 0.99, 0.001]]),
                ("timestep [s]", "backend", "timestep", [0.001, 0.0025, 0.005]),
@@ -52,7 +59,8 @@ PARAMS = {
 # contactERP and solverResidualThreshold: None, Bullet's own, which no row sets (contact ERP 0.2 and 0.8 both
 # differ from leaving it unset)
 DEFAULTS = {"pybullet": {"contactBreakingThreshold": 0.005, "contactERP": None, "solver_iterations": 50,
-                         "constraintSolverType": 1, "solverResidualThreshold": None, "timestep": 0.001},
+                         "constraintSolverType": 1, "solverResidualThreshold": None, "timestep": 0.001,
+                         "iterations+inner": [50, 1], "timestep+fast solver": None},
             "mujoco": {"solref": [0.02, 1], "solimp": [0.9, 0.95, 0.001], "timestep": 0.005, "tolerance": 1e-8,
                        "cone+impratio": ["pyramidal", 1]}}
 
@@ -73,6 +81,13 @@ def scene_with(backend, section, key, value):
         setattr(scene.sim, key, value)
         if key == "timestep" and backend == "pybullet":
             scene.controller.kd_rot *= 0.001 / value
+    elif key == "iterations+inner":
+        scene.sim.solver_iterations = value[0]
+        scene.backend = {backend: {"numNonContactInnerIterations": value[1]}}
+    elif key == "timestep+fast solver":
+        scene = scene_with(backend, "backend", "iterations+inner", [20, 3])
+        scene.sim.timestep = value
+        scene.controller.kd_rot *= 0.001 / value
     elif key == "cone+impratio":
         scene.backend = {backend: {"cone": value[0], "impratio": value[1]}}
     else:
@@ -101,11 +116,14 @@ def links(backend):
     return rows
 
 
-def params(backend):
+def params(backend, old=()):
     demo = Demonstration.load(f"{backend}-open-loop")
     conds = lacectl.load_condition_set("benchmark")[: args.conditions]
     rows = []
     for label, section, key, values in PARAMS[backend]:
+        if args.keys and key not in args.keys:
+            rows += [x for x in old if x["key"] == key]
+            continue
         for v in values:
             with lacectl.make_system(backend, scene_with(backend, section, key, v)) as s:
                 full = lacectl.run_demonstration(s, demo, stage="all")
@@ -159,7 +177,7 @@ def main():
             r["links"] = links(b)
         if "params" in args.only:
             one_core()
-            r["params"] = params(b)
+            r["params"] = params(b, r.get("params", []))
         if "benchmark" in args.only:
             all_cores()
             r["benchmark"] = benchmark(b)
