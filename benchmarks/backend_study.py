@@ -49,7 +49,7 @@ PARAMS = {
                  # kd_rot scaled with the step, keeping the explicit PID's kd_rot dt / I at the default's 1.45
                  ("timestep [s] (kd_rot 0.001 / timestep)", "sim", "timestep", [0.001, 0.00125, 0.005 / 3, 0.0025]),
                  ("timestep [s] at 20 iterations, 3 non-contact passes", "backend", "timestep+fast solver",
-                  [0.001, 0.00125, 0.005 / 3])],
+                  [0.00125, 0.005 / 3])],     # its 1 ms is the row [20, 3] above
     "mujoco": [("contact time constant (solref[0]) [s]", "backend", "solref", [[0.01, 1], [0.02, 1], [0.05, 1], [0.1, 1]]),
                ("contact impedance (solimp)", "backend", "solimp", [[0.9, 0.95, 0.001], [0.95, 0.99, 0.001]]),
                ("timestep [s]", "backend", "timestep", [0.001, 0.0025, 0.005]),
@@ -85,9 +85,9 @@ def scene_with(backend, section, key, value):
         scene.sim.solver_iterations = value[0]
         scene.backend = {backend: {"numNonContactInnerIterations": value[1]}}
     elif key == "timestep+fast solver":
-        scene = scene_with(backend, "backend", "iterations+inner", [20, 3])
-        scene.sim.timestep = value
-        scene.controller.kd_rot *= 0.001 / value
+        scene = scene_with(backend, "sim", "timestep", value)
+        scene.sim.solver_iterations = 20
+        scene.backend = {backend: {"numNonContactInnerIterations": 3}}
     elif key == "cone+impratio":
         scene.backend = {backend: {"cone": value[0], "impratio": value[1]}}
     else:
