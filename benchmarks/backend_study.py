@@ -47,6 +47,8 @@ PARAMS = {
                  ("solver iterations, non-contact passes each", "backend", "iterations+inner",
                   [[50, 1], [20, 1], [20, 3], [10, 5]]),
                  # kd_rot scaled with the step, keeping the explicit PID's kd_rot dt / I at the default's 1.45
+                 # 0: two friction rows each clamped on its own (a pyramid) instead of one cone
+                 ("friction cone (1 implicit cone, 0 pyramid)", "backend", "enableConeFriction", [1, 0]),
                  ("timestep [s] (kd_rot 0.001 / timestep)", "sim", "timestep", [0.001, 0.00125, 0.005 / 3, 0.0025]),
                  ("timestep [s] at 20 iterations, 3 non-contact passes", "backend", "timestep+fast solver",
                   [0.00125, 0.005 / 3])],     # its 1 ms is the row [20, 3] above
@@ -60,7 +62,7 @@ PARAMS = {
 # differ from leaving it unset)
 DEFAULTS = {"pybullet": {"contactBreakingThreshold": 0.005, "contactERP": None, "solver_iterations": 50,
                          "constraintSolverType": 1, "solverResidualThreshold": None, "timestep": 0.001,
-                         "iterations+inner": [50, 1], "timestep+fast solver": None},
+                         "iterations+inner": [50, 1], "timestep+fast solver": None, "enableConeFriction": 1},
             "mujoco": {"solref": [0.02, 1], "solimp": [0.9, 0.95, 0.001], "timestep": 0.005, "tolerance": 1e-8,
                        "cone+impratio": ["pyramidal", 1]}}
 
