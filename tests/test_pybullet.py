@@ -53,13 +53,33 @@ def test_a_timestep_that_does_not_divide_the_control_update_is_a_config_error():
     lacectl.make_system("pybullet", scene).close()
 
 
-def test_joint_angles_from_link_frames_are_bullets_joint_positions():
+def test_joint_angles_from_link_frames_are_bullets_joint_positions_a_step_behind():
+    """Bullet's link frames lag its joint positions q by one step, at q - qdot dt: the divergence
+    check's screen on q relies on it."""
+    lag, error = [], []
+
+    def compare(s):
+        for lace, body in zip(("left", "right"), s.laces):
+            q, qdot = np.array([j[:2] for j in s.client.getJointStates(body, s._lace_joints)]).T
+            angles = joint_angles(s.lace_links(lace)[1]).ravel()
+            lag.append(np.abs(qdot).max() * s.dt)
+            error.append(np.abs(angles - (q - qdot * s.dt)).max())
     with lacectl.make_system("pybullet") as s:
         s.reset(lacectl.load_condition_set("benchmark")[2])
-        s.move(Move.from_arms([0.05, 0, 0, 0], [-0.05, 0, 0, 0]))
-        for lace, body in zip(("left", "right"), s.laces):
-            q = [j[0] for j in s.client.getJointStates(body, list(range(s.client.getNumJoints(body))))]
-            np.testing.assert_allclose(joint_angles(s.lace_links(lace)[1]), np.reshape(q, (-1, 2)), atol=2e-3)
+        s.move(Move.from_arms([0.05, 0.05, 0, 0], [-0.05, -0.05, 0, 0]), callback=compare)
+    assert max(lag) > 1e-3 and max(error) < 1e-5
+
+
+def test_the_divergence_screen_on_joint_positions_passes_only_sound_laces():
+    with lacectl.make_system("pybullet") as s:
+        assert s._laces_clearly_sound() and s._divergence() == ""
+        s.client.resetJointState(s.laces[1], 6, 1.45, 5.0)    # 1.45 + 5 rad/s * 1 ms: 0.045 inside the 1.5 rad break
+        assert s._laces_clearly_sound() and s._divergence() == ""
+        s.client.resetJointState(s.laces[1], 6, 1.485, 10.0)  # within 0.01 of it: the full check decides, and passes
+        assert not s._laces_clearly_sound() and s._divergence() == ""
+        s.client.resetJointState(s.laces[1], 6, 1.6)
+        assert not s._laces_clearly_sound()
+        assert s._divergence() == "right lace broke its joint limit: a joint at 1.60 rad, limit 1.0 rad"
 
 
 def test_a_joint_far_past_its_limit_is_a_lace_defect():

@@ -303,7 +303,20 @@ class PyBulletShoeSystem(ShoeSystem):
             speed = np.linalg.norm(v, axis=1).max()
             if not np.isfinite(speed) or speed > vmax:
                 return f"{name} diverged: link speed {speed:.3g} m/s"
-        return self.lace_defect()
+        return "" if self._laces_clearly_sound() else self.lace_defect()
+
+    def _laces_clearly_sound(self) -> bool:
+        """True if lace_defect would find nothing, judged from the joint positions alone (a fifth of
+        its cost; it runs every control update). Bullet's link frames lag the joint positions q by one
+        step, at q - qdot dt (to 1e-6 rad over a full demonstration), and a Featherstone chain cannot
+        tear: with every |q| + |qdot| dt finite and 0.01 rad inside the break angle, so are the frames."""
+        la, dt = self.scene.lace, self.dt
+        bound = la.joint_limit + self.scene.sim.max_joint_excess - 0.01 if la.joint_limit < math.pi else math.inf
+        for body in self.laces:
+            for q, qdot, *_ in self.client.getJointStates(body, self._lace_joints):
+                if not abs(q) + abs(qdot) * dt < bound:      # NaN fails it too
+                    return False
+        return True
 
     def lace_links(self, lace):
         c = self.client
