@@ -89,3 +89,15 @@ def test_a_joint_far_past_its_limit_is_a_lace_defect():
         assert s.lace_defect() == ""
         s.client.resetJointState(s.laces[1], 6, 1.6)
         assert s.lace_defect() == "right lace broke its joint limit: a joint at 1.60 rad, limit 1.0 rad"
+
+
+def test_a_branch_point_lasts_until_the_next_reset():
+    """reset() builds a new Bullet client once the world has run, so older states are gone."""
+    with lacectl.make_system("pybullet") as s:
+        s.move(Move.from_arms([0.0, 0.02, 0, 0], [0.0, -0.02, 0, 0]))
+        saved = s.save_state()
+        client = s.client
+        s.reset()
+        assert s.client is not client
+        with pytest.raises(ValueError, match="saved before the last reset"):
+            s.restore_state(saved)

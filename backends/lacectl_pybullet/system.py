@@ -2,8 +2,10 @@
 (two revolute joints per link pair), a connector, and two floating parallel-jaw
 grippers driven by lacectl's setpoint generator and spatial-force PID.
 
-Built once in its own DIRECT client; reset() restores the saved world
-(restoreState) and never rebuilds.
+Each episode runs in a world built in its own new DIRECT client (28 ms): reset()
+builds one when the current world has run, then restores its saved start
+(restoreState). Bullet keeps history that restoreState does not reset, and a
+full demonstration on a restored world can end differently (see reset()).
 """
 from __future__ import annotations
 
@@ -101,17 +103,23 @@ class PyBulletShoeSystem(ShoeSystem):
             raise ConfigError(f"scene.lace.link_lengths: {n} links per lace; PyBullet's multibody holds at most "
                               f"{MAX_LINKS_PER_LACE}")
         self._per_update = steps_per_update(scene.controller, self.dt, "scene.sim.timestep")
-        self.client = _quiet_client()
-        extras = {**ENGINE_DEFAULTS, **scene.backend.get("pybullet", {})}
-        self._build(extras)
+        self.client = None
+        self._new_world()
         try:
             self._check_explicit_damping()
         except ConfigError:
             self.close()
             raise
-        self._world_state = self.client.saveState()
         self._time = 0.0
         self.reset()
+
+    def _new_world(self):
+        """A new client with the scene built in it and its start saved, the old client closed."""
+        self.close()
+        self.client = _quiet_client()
+        self._build({**ENGINE_DEFAULTS, **self.scene.backend.get("pybullet", {})})
+        self._world_state = self.client.saveState()
+        self._has_run = False
 
     # --- building ----------------------------------------------------------------
     def _build(self, extras):
@@ -208,11 +216,17 @@ class PyBulletShoeSystem(ShoeSystem):
         return SystemInfo("pybullet", pb.getAPIVersion().__str__(), self.dt)
 
     def reset(self, ic: InitialCondition | None = None) -> Observation:
-        c, la = self.client, self.scene.lace
-        c.restoreState(self._world_state)
+        """Restore the built world, in a new client if this one has run. The client keeps history that
+        restoreState leaves alone (most likely its broadphase's pair bookkeeping): on a restored world,
+        3 of 12 benchmark conditions ended their full demonstration's final pull up to 13 cm from a
+        fresh system's (stage 1 never showed it). A new client costs 28 ms."""
         ic = InitialCondition.nominal() if ic is None else ic
         if not isinstance(ic, InitialCondition):
             raise TypeError(f"ic = {ic!r}: expected an InitialCondition or None")
+        if self._has_run:
+            self._new_world()
+        c, la = self.client, self.scene.lace
+        c.restoreState(self._world_state)
         for side, body, off in zip(SIDES, self.laces, ic.offsets):
             anchor = np.array([0.0, side * la.anchor_y, la.anchor_z]) + off[:3]
             q = pb.multiplyTransforms([0, 0, 0], pb.getQuaternionFromEuler(off[3:].tolist()),
@@ -247,6 +261,7 @@ class PyBulletShoeSystem(ShoeSystem):
     def _run(self, duration, stop_when_settled, callback=None):
         """Step the physics with the controllers for up to `duration` sim seconds."""
         c, cfg = self.client, self.scene.controller
+        self._has_run = True
         per_update = self._per_update
         n_steps = int(round(duration / self.dt))
         bodies = [gr.body for gr in self.grippers]
@@ -355,15 +370,18 @@ class PyBulletShoeSystem(ShoeSystem):
         return self._time
 
     def save_state(self):
-        """A branch point. Every restore of it gives bitwise the same continuation; the run
-        that simply goes on from here can differ by ~1e-4 m, as Bullet's contact cache
-        (solver warm starts) is not part of the saved state."""
-        return (self.client.saveState(), self._time,
+        """A branch point, until the next reset (which may start a new client). Every restore of it
+        gives bitwise the same continuation; the run that simply goes on from here can differ by
+        ~1e-4 m, as Bullet's contact cache (solver warm starts) is not part of the saved state."""
+        return (self.client, self.client.saveState(), self._time,
                 [(gr.setpoint.state(), list(gr.pid.integral)) for gr in self.grippers])
 
     def restore_state(self, state) -> None:
-        sid, t, ctrl = state
+        client, sid, t, ctrl = state
+        if client is not self.client:
+            raise ValueError("state: saved before the last reset(); a branch point lasts until the next reset")
         self.client.restoreState(sid)
+        self._has_run = True
         self._time = t
         for gr, (sp, integral) in zip(self.grippers, ctrl):
             gr.setpoint.set_state(sp)
