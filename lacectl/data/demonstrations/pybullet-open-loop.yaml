@@ -9,7 +9,7 @@ description: >
   touch the hanging laces otherwise), so move 1 reaches 3 cm further in
   (dy 0.075 instead of 0.045). Moves 4-11 are the original's, untuned. From
   the nominal condition the laces end up wrapped (the tie check passes); from
-  the 100 benchmark conditions, 20 do, and 16 of the 50 runs that lift both
+  the 100 benchmark conditions, 21 do, and 16 of the 50 runs that lift both
   laces break a lace joint in stage 2 (docs/results.md, "Full demonstration").
 moves:
   - {name: tilt up and align,          stage: 1, left: [0.05, 0, 0, 0],      right: [-0.05, 0, 0, 0]}
