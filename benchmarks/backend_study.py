@@ -46,9 +46,9 @@ PARAMS = {
                  # Bullet's numNonContactInnerIterations: passes over the joint limits and motors in each iteration
                  ("solver iterations, non-contact passes each", "backend", "iterations+inner",
                   [[50, 1], [20, 1], [20, 3], [10, 5]]),
-                 # kd_rot scaled with the step, keeping the explicit PID's kd_rot dt / I at the default's 1.45
                  # 0: two friction rows each clamped on its own (a pyramid) instead of one cone
                  ("friction cone (1 implicit cone, 0 pyramid)", "backend", "enableConeFriction", [1, 0]),
+                 # kd_rot scaled with the step, keeping the explicit PID's kd_rot dt / I at the default's 1.45
                  ("timestep [s] (kd_rot 0.001 / timestep)", "sim", "timestep", [0.001, 0.00125, 0.005 / 3, 0.0025]),
                  ("timestep [s] at 20 iterations, 3 non-contact passes", "backend", "timestep+fast solver",
                   [0.00125, 0.005 / 3])],     # its 1 ms is the row [20, 3] above

@@ -321,7 +321,7 @@ class PyBulletShoeSystem(ShoeSystem):
         return "" if self._laces_clearly_sound() else self.lace_defect()
 
     def _laces_clearly_sound(self) -> bool:
-        """True if lace_defect would find nothing, judged from the joint positions alone (a fifth of
+        """True if lace_defect would find nothing, judged from the joint positions alone (a third of
         its cost; it runs every control update). Bullet's link frames lag the joint positions q by one
         step, at q - qdot dt (to 1e-6 rad over a full demonstration), and a Featherstone chain cannot
         tear: with every |q| + |qdot| dt finite and 0.01 rad inside the break angle, so are the frames."""
