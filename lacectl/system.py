@@ -83,7 +83,7 @@ def _max_angle(rots) -> float:
 
 
 class ShoeSystem(abc.ABC):
-    """A shoe scene built once; reset() returns it to an initial condition."""
+    """A shoe scene; reset() returns it to an initial condition, bitwise as a freshly built system would be."""
 
     def __init__(self, scene: SceneConfig):
         self.scene = scene

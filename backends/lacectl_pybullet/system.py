@@ -2,10 +2,8 @@
 (two revolute joints per link pair), a connector, and two floating parallel-jaw
 grippers driven by lacectl's setpoint generator and spatial-force PID.
 
-Each episode runs in a world built in its own new DIRECT client (28 ms): reset()
-builds one when the current world has run, then restores its saved start
-(restoreState). Bullet keeps history that restoreState does not reset, and a
-full demonstration on a restored world can end differently (see reset()).
+Each episode runs in a world built in its own DIRECT client: reset() builds a
+new one once the current world has run, then restores its saved start.
 """
 from __future__ import annotations
 
@@ -216,10 +214,9 @@ class PyBulletShoeSystem(ShoeSystem):
         return SystemInfo("pybullet", pb.getAPIVersion().__str__(), self.dt)
 
     def reset(self, ic: InitialCondition | None = None) -> Observation:
-        """Restore the built world, in a new client if this one has run. The client keeps history that
-        restoreState leaves alone (most likely its broadphase's pair bookkeeping): on a restored world,
-        3 of 12 benchmark conditions ended their full demonstration's final pull up to 13 cm from a
-        fresh system's (stage 1 never showed it). A new client costs 28 ms."""
+        """Restore the built world, in a new client (28 ms) if this one has run: the client keeps history
+        that restoreState leaves alone, and full demonstrations on a restored world could end differently
+        from a fresh system's (docs/results.md, "Reset determinism")."""
         ic = InitialCondition.nominal() if ic is None else ic
         if not isinstance(ic, InitialCondition):
             raise TypeError(f"ic = {ic!r}: expected an InitialCondition or None")
