@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 
 import lacectl
-from lacectl.demonstration import Demonstration
-from lacectl.evaluation import evaluate
+from lacectl.controllers.demonstration import Demonstration
+from lacectl.run.evaluation import evaluate
 from lacectl.plots import pyplot, save
 
 ap = argparse.ArgumentParser()

@@ -16,7 +16,7 @@ import numpy as np
 import torch
 
 from lacectl.ais.model import AISModel, ModelConfig
-from lacectl.mpc import ExportedAIS, LatentQP
+from lacectl.controllers.mpc import ExportedAIS, LatentQP
 
 SOLVERS = ("osqp", "casadi-osqp", "qpsolvers:osqp", "ipopt")
 

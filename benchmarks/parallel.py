@@ -12,8 +12,8 @@ import platform
 import time
 from pathlib import Path
 
-from lacectl.evaluation import evaluate
-from lacectl.executors import ProcessExecutor, RayExecutor, default_workers
+from lacectl.run.evaluation import evaluate
+from lacectl.run.executors import ProcessExecutor, RayExecutor, default_workers
 
 
 def main():

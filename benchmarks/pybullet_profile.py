@@ -22,7 +22,7 @@ import numpy as np
 import pybullet as pb
 
 import lacectl
-from lacectl.demonstration import Demonstration
+from lacectl.controllers.demonstration import Demonstration
 
 # Bullet's profile zones (their names carry a call counter, stripped), the coarse phases first
 PHASES = [("collision detection", "performDiscreteCollisionDetection"),

@@ -14,8 +14,8 @@ import json
 import time
 from pathlib import Path
 
-from lacectl.evaluation import evaluate
-from lacectl.executors import ProcessExecutor
+from lacectl.run.evaluation import evaluate
+from lacectl.run.executors import ProcessExecutor
 from lacectl.search import CMAPolicySearch, SearchConfig
 
 OUT = Path(__file__).parent / "results" / "search"

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 import lacectl
-from lacectl.demonstration import Demonstration
+from lacectl.controllers.demonstration import Demonstration
 from lacectl.plots import pyplot, save
 
 ap = argparse.ArgumentParser()

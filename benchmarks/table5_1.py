@@ -15,10 +15,10 @@ import numpy as np
 from lacectl import AISMPC, Demonstration
 from lacectl.ais.dataset import AISDataset
 from lacectl.ais.training import load_trained
-from lacectl.evaluation import evaluate
-from lacectl.executors import ProcessExecutor
+from lacectl.run.evaluation import evaluate
+from lacectl.run.executors import ProcessExecutor
 from lacectl.plots import plot_cost_trajectories
-from lacectl.progress import Progress
+from lacectl.run.progress import Progress
 
 OUT = Path(__file__).parent / "results" / "mpc"
 THESIS = {"open-loop": 44, "1-step": 50, "1-step+action": 55, "7-step": 91, "7-step+action": 98}

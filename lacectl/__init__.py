@@ -1,14 +1,19 @@
 """lacectl: control research for robotic shoe tying."""
-from .backends import available_backends, make_system
-from .conditions import InitialCondition, load_condition_set, sample_conditions
-from .demonstration import Demonstration
-from .mpc import AISMPC
-from .policies import ClosedLoopPolicy, OpenLoopPolicy, PolicyError
-from .primitives import Move
-from .rollout import Trajectory, rollout, run_demonstration
-from .scene import ConfigError, SceneConfig
+from lacectl.sim.backends import available_backends, make_system
+from lacectl.sim.inputs import InitialCondition
+from lacectl.task.conditions import load_condition_set, sample_conditions
+from lacectl.controllers.demonstration import Demonstration
+from lacectl.controllers.mpc import AISMPC
+from lacectl.controllers.policies import ClosedLoopPolicy, OpenLoopPolicy
+from lacectl.sim.inputs import Move
+from lacectl.run.rollout import Trajectory, rollout, run_demonstration
+from lacectl.task.conditions import write_condition_set
+from lacectl.task.task import Task
+from lacectl.errors import ConfigError, LacectlError, MoveError, PolicyError, UnknownBackendError
+from lacectl.sim.scene import SceneConfig
 
 __all__ = ["AISMPC", "available_backends", "make_system", "InitialCondition", "load_condition_set",
-           "sample_conditions", "Demonstration", "Move", "OpenLoopPolicy", "ClosedLoopPolicy", "PolicyError", "Trajectory", "rollout",
-           "run_demonstration", "ConfigError", "SceneConfig"]
+           "sample_conditions", "Demonstration", "Move", "OpenLoopPolicy", "ClosedLoopPolicy", "Trajectory", "rollout",
+           "run_demonstration", "SceneConfig", "Task", "write_condition_set", "LacectlError", "ConfigError", "MoveError", "PolicyError",
+           "UnknownBackendError"]
 __version__ = "0.1.0"

@@ -7,23 +7,24 @@ import time
 
 import numpy as np
 
-from . import make_system
-from .backends import UnknownBackendError, available_backends
-from .conditions import InitialCondition, load_condition_set
-from .demonstration import STAGE_NAMES, Demonstration
-from .evaluation import resolve_policy
-from .executors import make_executor
-from .search import CheckpointError
-from .rollout import rollout
-from .scene import ConfigError, SceneConfig
+from lacectl import make_system
+from lacectl.sim.backends import available_backends
+from lacectl.sim.inputs import InitialCondition
+from lacectl.task.conditions import load_condition_set
+from lacectl.controllers.demonstration import Demonstration
+from lacectl.task.task import STAGES, Task
+from lacectl.run.executors import make_executor
+from lacectl.run.rollout import rollout
+from lacectl.errors import ConfigError, LacectlError
+from lacectl.sim.scene import SceneConfig
 
 
 def _stage(text):
     if text == "all":
         return text
-    if text.isdigit() and int(text) in STAGE_NAMES:
+    if text.isdigit() and int(text) in STAGES:
         return int(text)
-    raise argparse.ArgumentTypeError(f"stage {text!r}: expected one of {sorted(STAGE_NAMES)} or 'all'")
+    raise argparse.ArgumentTypeError(f"stage {text!r}: expected one of {sorted(STAGES)} or 'all'")
 
 
 def _scene(args):
@@ -44,14 +45,14 @@ def cmd_demo(args) -> int:
     else:
         conds = load_condition_set(args.conditions)
         if not 0 <= args.condition < len(conds):
-            raise ValueError(f"--condition {args.condition}: the {args.conditions} set has "
+            raise ConfigError(f"--condition {args.condition}: the {args.conditions} set has "
                              f"conditions 0 to {len(conds) - 1}")
         ic = conds[args.condition]
     print(f"built the {args.backend} shoe in {time.perf_counter() - t0:.2f} s; "
           f"demonstration {demo.name!r}, initial condition {ic.label!r}")
     recorder = None
     if args.render:
-        from .frames import FrameRecorder
+        from lacectl.sim.frames import FrameRecorder
         recorder = FrameRecorder(args.render, every=args.frame_every)
     ends = demo.stage_ends(args.stage)
     policy = demo.policy(args.stage)
@@ -68,13 +69,13 @@ def cmd_demo(args) -> int:
                   f"left {_fmt(move.array[0])} right {_fmt(move.array[1])}", flush=True)
             return move
 
-    traj = rollout(system, Narrated(), ic, stage_ends=ends, callback=recorder)
+    traj = rollout(system, Narrated(), ic, task=Task(ends), callback=recorder)
     if traj.moves:
         _print_move_result(traj.observations[-1])
     wall = time.perf_counter() - t0
     sim = sum(traj.sim_time)
     for stage, ok in traj.success.items():
-        print(f"stage {stage} ({STAGE_NAMES[stage]}): {'SUCCESS' if ok else 'failed'}")
+        print(f"stage {stage} ({STAGES[stage].name}): {'SUCCESS' if ok else 'failed'}")
     if traj.failure:
         print(f"failure: {traj.failure}")
     print(f"{len(traj.moves)} moves, {sim:.1f} s simulated in {wall:.1f} s wall "
@@ -88,11 +89,11 @@ def cmd_demo(args) -> int:
 
 
 def cmd_cost(args) -> int:
-    from .conditions import sample_conditions
-    from .cost import build_demonstration_cost
-    from .progress import Progress
+    from lacectl.task.conditions import sample_conditions
+    from lacectl.run.evaluation import build_demonstration_cost
+    from lacectl.run.progress import Progress
     conds = [InitialCondition.nominal()] + sample_conditions(args.samples, args.seed, "cost")
-    demo = resolve_policy(args.demonstration or "closed-loop", args.backend)
+    demo = Demonstration.resolve(args.demonstration or "closed-loop", args.backend)
     cost = build_demonstration_cost(demo, conds, args.stage, backend=args.backend, scene=_scene(args),
                                     executor=args.executor, workers=args.workers,
                                     progress=Progress("demonstration runs"))
@@ -107,8 +108,8 @@ THESIS_TABLE_3_1 = {"open-loop": 38, "closed-loop": 77}   # stage 1, successes o
 
 def cmd_benchmark(args) -> int:
     from pathlib import Path
-    from .evaluation import evaluate
-    from .progress import Progress
+    from lacectl.run.evaluation import evaluate
+    from lacectl.run.progress import Progress
     scene = _scene(args)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -116,7 +117,7 @@ def cmd_benchmark(args) -> int:
     ex = make_executor(args.executor, args.workers, args.backend, scene, args.address)
     try:
         for spec in args.policy:
-            demo = resolve_policy(spec, args.backend)
+            demo = Demonstration.resolve(spec, args.backend)
             print(f"{demo.name} ({demo.kind}, {len(demo.policy(args.stage))} moves), stage {args.stage}, "
                   f"conditions {args.conditions}, {ex.name} executor with {ex.workers} workers", flush=True)
             res = evaluate(demo, args.conditions, stage=args.stage, executor=ex, backend=args.backend,
@@ -136,7 +137,7 @@ def cmd_benchmark(args) -> int:
 
 def cmd_search(args) -> int:
     from pathlib import Path
-    from .search import CMAPolicySearch, SearchConfig
+    from lacectl.search import CMAPolicySearch, SearchConfig
     config = SearchConfig(sigma0=args.sigma0, popsize=args.popsize, elitist=not args.no_elitist, seed=args.seed,
                           generations=args.generations, max_evaluations=args.max_evaluations,
                           max_wall_time=args.max_wall_time)
@@ -156,8 +157,8 @@ def cmd_search(args) -> int:
 
 
 def cmd_dataset(args) -> int:
-    from .ais.dataset import generate_dataset
-    from .progress import Progress
+    from lacectl.ais.dataset import generate_dataset
+    from lacectl.run.progress import Progress
     d = generate_dataset(args.out, args.demonstration, stage=args.stage, episodes=args.episodes, seed=args.seed,
                          action_range=args.action_range, cost_samples=args.cost_samples, executor=args.executor,
                          workers=args.workers, backend=args.backend, progress=Progress())
@@ -167,9 +168,9 @@ def cmd_dataset(args) -> int:
 
 
 def cmd_train(args) -> int:
-    from .ais.dataset import AISDataset
-    from .ais.model import ModelConfig
-    from .ais.training import TrainConfig, Trainer, nstep_errors
+    from lacectl.ais.dataset import AISDataset
+    from lacectl.ais.model import ModelConfig
+    from lacectl.ais.training import TrainConfig, Trainer, nstep_errors
     data = AISDataset.load(args.data)
     augment = [a for a in args.augment.split(",") if a] if args.augment else []
     config = TrainConfig(steps=args.steps, augment=augment, epochs=args.epochs, patience=args.patience,
@@ -187,18 +188,18 @@ def cmd_train(args) -> int:
 
 def cmd_plot(args) -> int:
     from pathlib import Path
-    from .ais.dataset import AISDataset
+    from lacectl.ais.dataset import AISDataset
     if args.figure == "costs":
-        from .evaluation import Results
-        from .plots import plot_cost_trajectories
+        from lacectl.run.evaluation import Results
+        from lacectl.plots import plot_cost_trajectories
         res = {Path(r).stem: Results.from_json(r) for r in args.results}
         plot_cost_trajectories(res, args.out)
         print(f"wrote {args.out}")
         return 0
     if args.figure == "predicted":
-        from .ais.analysis import predicted_vs_true
-        from .mpc import AISMPC
-        from .plots import plot_predicted_vs_true
+        from lacectl.ais.analysis import predicted_vs_true
+        from lacectl.controllers.mpc import AISMPC
+        from lacectl.plots import plot_predicted_vs_true
         data = AISDataset.load(args.data)
         mpc = AISMPC.from_checkpoint(args.models[0], horizon=data.horizon, demonstration=data.meta["demonstration"])
         cond = load_condition_set(args.conditions)[args.condition]
@@ -213,8 +214,8 @@ def cmd_plot(args) -> int:
               f"{d['mpc_predicted']:.4g}, true {d['mpc_true']:.4g} (random: true median {np.median(d['true']):.4g}, "
               f"min {np.min(d['true']):.4g}); wrote {args.out}")
         return 0
-    from .ais.training import load_trained, nstep_errors
-    from .plots import plot_nstep
+    from lacectl.ais.training import load_trained, nstep_errors
+    from lacectl.plots import plot_nstep
     data = AISDataset.load(args.data)
     errors = {}
     for m in args.models:
@@ -360,7 +361,7 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ConfigError, UnknownBackendError, FileNotFoundError, ValueError, ImportError, CheckpointError, FileExistsError) as e:
+    except LacectlError as e:      # bad input; anything else is a bug and keeps its traceback
         print(f"lacectl: error: {e}", file=sys.stderr)
         return 2
 

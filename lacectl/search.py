@@ -27,12 +27,10 @@ from typing import Callable
 
 import numpy as np
 
+from lacectl.errors import CheckpointError, ConfigError
+
 CHECKPOINT = "checkpoint.pkl"
 FORMAT = "lacectl-cma-checkpoint-1"
-
-
-class CheckpointError(RuntimeError):
-    """A checkpoint is unreadable, or belongs to a different search."""
 
 
 @dataclass
@@ -48,15 +46,15 @@ class SearchConfig:
 
     def validate(self) -> None:
         if not (np.isfinite(self.sigma0) and self.sigma0 > 0):
-            raise ValueError(f"sigma0 = {self.sigma0!r}: must be positive")
+            raise ConfigError(f"sigma0 = {self.sigma0!r}: must be positive")
         if int(self.popsize) != self.popsize or self.popsize < 2:
-            raise ValueError(f"popsize = {self.popsize!r}: must be an integer >= 2")
+            raise ConfigError(f"popsize = {self.popsize!r}: must be an integer >= 2")
         for name in ("generations", "max_evaluations"):
             v = getattr(self, name)
             if v is not None and (int(v) != v or v < 1):
-                raise ValueError(f"{name} = {v!r}: must be a positive integer or None")
+                raise ConfigError(f"{name} = {v!r}: must be a positive integer or None")
         if self.max_wall_time is not None and not self.max_wall_time > 0:
-            raise ValueError(f"max_wall_time = {self.max_wall_time!r}: must be positive or None")
+            raise ConfigError(f"max_wall_time = {self.max_wall_time!r}: must be positive or None")
 
 
 @dataclass
@@ -89,7 +87,7 @@ class CMASearch:
         self.x0 = np.asarray(x0, dtype=float)
         self.lower, self.upper = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
         if not (self.x0.shape == self.lower.shape == self.upper.shape and self.x0.ndim == 1):
-            raise ValueError(f"x0 {self.x0.shape}, lower {self.lower.shape}, upper {self.upper.shape}: "
+            raise ConfigError(f"x0 {self.x0.shape}, lower {self.lower.shape}, upper {self.upper.shape}: "
                              f"expected equal 1-D shapes")
         self.objective = objective
         self.out = Path(out) if out is not None else None
@@ -193,7 +191,7 @@ class CMASearch:
         f, info = self.objective(gen, X)
         f = np.asarray(f, dtype=float)
         if f.shape != (len(X),) or not np.all(np.isfinite(f)):
-            raise ValueError(f"objective returned {f!r}: expected {len(X)} finite numbers")
+            raise ConfigError(f"objective returned {f!r}: expected {len(X)} finite numbers")
         t1 = time.perf_counter()
         self.es.tell(list(X), f.tolist())
         t_opt = t_ask + time.perf_counter() - t1
@@ -231,7 +229,7 @@ class CMASearch:
 
     def plot(self, path) -> Path:
         """Best, median and best-so-far fitness and sigma per generation, as a PNG."""
-        from .plots import pyplot, save
+        from lacectl.plots import pyplot, save
         plt = pyplot()
         g = np.array([h.generation for h in self.history])
         fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
@@ -266,22 +264,24 @@ class CMAPolicySearch(CMASearch):
                  failure_penalty: float = 0.0, cost="default", executor="process", workers=None,
                  backend: str = "pybullet", scene=None, address=None, config: SearchConfig | None = None,
                  out=None):
-        from .evaluation import default_cost, resolve_conditions, resolve_policy
-        from .executors import make_executor
-        self.demo = resolve_policy(demonstration, backend)
+        from lacectl.controllers.demonstration import Demonstration
+        from lacectl.task.conditions import resolve_conditions
+        from lacectl.task.cost import DemonstrationCost
+        from lacectl.run.executors import make_executor
+        self.demo = Demonstration.resolve(demonstration, backend)
         self.stage = stage
-        self.stage_ends = self.demo.stage_ends(stage)
+        self.task = self.demo.task(stage)
         self.policy = self.demo.policy(stage)
         if int(samples) != samples or samples < 1:
-            raise ValueError(f"samples = {samples!r}: must be a positive integer")
+            raise ConfigError(f"samples = {samples!r}: must be a positive integer")
         self.samples = int(samples)
         self.fixed = resolve_conditions(conditions)[1] if conditions is not None else None
         if not np.isfinite(failure_penalty) or failure_penalty < 0:
-            raise ValueError(f"failure_penalty = {failure_penalty!r}: must be finite and >= 0")
+            raise ConfigError(f"failure_penalty = {failure_penalty!r}: must be finite and >= 0")
         self.failure_penalty = float(failure_penalty)
-        self.cost = default_cost(backend, stage) if isinstance(cost, str) else cost
+        self.cost = DemonstrationCost.shipped(backend, stage) if isinstance(cost, str) else cost
         if self.cost is None:
-            raise ValueError(f"no demonstration cost for backend {backend!r}, stage {stage!r}: "
+            raise ConfigError(f"no demonstration cost for backend {backend!r}, stage {stage!r}: "
                              f"build one with `lacectl cost` and pass it as cost=")
         self._owned = isinstance(executor, str)
         self.executor = make_executor(executor, workers, backend, scene, address) if self._owned else executor
@@ -293,22 +293,22 @@ class CMAPolicySearch(CMASearch):
 
     def conditions_for(self, generation: int):
         """The generation's initial conditions: the same for every candidate (common random numbers)."""
-        from .conditions import sample_conditions
+        from lacectl.task.conditions import sample_conditions
         if self.fixed is not None:
             return self.fixed
         return sample_conditions(self.samples, [self.config.seed, generation], f"gen{generation}")
 
     def _objective(self, generation, X):
-        from .evaluation import run_episodes
-        from .executors import Episode
+        from lacectl.run.evaluation import run_jobs
+        from lacectl.run.executors import Job
         conds = self.conditions_for(generation)
-        episodes = [Episode(i * len(conds) + j, self.policy.with_vector(x), c, dict(self.stage_ends))
-                    for i, x in enumerate(X) for j, c in enumerate(conds)]
-        results = run_episodes(self.executor, episodes, self.cost)
+        jobs = [Job(i * len(conds) + j, self.policy.with_vector(x), c, self.task)
+                for i, x in enumerate(X) for j, c in enumerate(conds)]
+        results = run_jobs(self.executor, jobs, self.cost)
         cost = np.array([r.total_cost for r in results]).reshape(len(X), len(conds))
         ok = np.array([r.succeeded for r in results]).reshape(len(X), len(conds))
         f = (cost + self.failure_penalty * ~ok).mean(axis=1)
-        return f, {"evaluations": len(episodes), "success": float(ok.mean()),
+        return f, {"evaluations": len(jobs), "success": float(ok.mean()),
                    "best_success": float(ok[int(np.argmin(f))].mean())}
 
     def best_demonstration(self, which: str = "best"):

@@ -1,7 +1,7 @@
 import pytest
 
 import lacectl
-from lacectl.demonstration import Demonstration
+from lacectl.controllers.demonstration import Demonstration
 
 
 @pytest.fixture(scope="session")

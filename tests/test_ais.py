@@ -3,11 +3,12 @@ import numpy as np
 import pytest
 import torch
 
-from lacectl.ais.dataset import AISDataset, DatasetError, generate_dataset
+from lacectl.ais.dataset import AISDataset, generate_dataset
+from lacectl.errors import CheckpointError, DatasetError
 from lacectl.ais.model import AISModel, ModelConfig, nstep_losses
 from lacectl.ais.training import TrainConfig, Trainer, load_trained, nstep_errors
-from lacectl.evaluation import default_cost
-from lacectl.executors import SerialExecutor
+from lacectl.task.cost import DemonstrationCost
+from lacectl.run.executors import SerialExecutor
 
 TINY = ModelConfig(obs_dim=4, act_dim=2, horizon=3, latent=4, hidden=[8])
 
@@ -105,7 +106,7 @@ def test_checkpoints_round_trip_and_training_resumes_exactly(tmp_path):
     for k, v in model.state_dict().items():
         assert torch.equal(v, again.state_dict()[k]), k
     assert torch.equal(model.encode(y, 1), again.encode(y, 1))
-    with pytest.raises(FileExistsError, match="resume it"):
+    with pytest.raises(CheckpointError, match="resume it"):
         Trainer(data, tmp_path / "whole", cfg(6), mc).fit(progress=None)
     with pytest.raises(ValueError, match="a different training run"):
         Trainer(data, tmp_path / "whole", TrainConfig(steps=1, epochs=6), mc).fit(resume=True, progress=None)
@@ -116,7 +117,7 @@ def test_checkpoints_round_trip_and_training_resumes_exactly(tmp_path):
 
 
 def test_resumed_dataset_generation_equals_an_uninterrupted_one(system, tmp_path):
-    cost = default_cost("pybullet", 1)
+    cost = DemonstrationCost.shipped("pybullet", 1)
     opts = dict(demonstration="pybullet-open-loop", episodes=3, seed=5, cost=cost, chunk=2,
                 executor=SerialExecutor(system=system))
     whole = generate_dataset(tmp_path / "whole.npz", **opts)

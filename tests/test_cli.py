@@ -45,7 +45,7 @@ def test_console_script_is_installed():
 
 
 def test_cost_command_builds_a_loadable_cost(tmp_path, capsys):
-    from lacectl.cost import DemonstrationCost
+    from lacectl.task.cost import DemonstrationCost
     out = tmp_path / "cost.npz"
     assert main(["cost", "--samples", "2", "--seed", "1", "--out", str(out), "--executor", "serial"]) == 0
     cost = DemonstrationCost.load(out)
@@ -57,7 +57,7 @@ def test_cost_command_builds_a_loadable_cost(tmp_path, capsys):
 
 
 def test_benchmark_command_writes_results_and_the_table(tmp_path, capsys):
-    from lacectl.evaluation import Results
+    from lacectl.run.evaluation import Results
     out = tmp_path / "bench"
     assert main(["benchmark", "--conditions", "2", "--workers", "2", "--out", str(out)]) == 0
     table = capsys.readouterr().out

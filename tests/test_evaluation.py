@@ -1,3 +1,4 @@
+from lacectl.task.task import Task
 """evaluate(): the same results from every executor, workers reused, and no result lost to a dead worker."""
 import os
 import sys
@@ -5,9 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from lacectl import Demonstration
-from lacectl.evaluation import Results, evaluate, resolve_conditions
-from lacectl.executors import ProcessExecutor, SerialExecutor, make_executor
+from lacectl import LacectlError, Demonstration
+from lacectl.run.evaluation import Results, evaluate
+from lacectl.task.conditions import resolve_conditions
+from lacectl.run.executors import ProcessExecutor, SerialExecutor, make_executor
 
 N = 3   # the first three benchmark conditions: open loop fails all three, closed loop passes all
 
@@ -72,22 +74,22 @@ def test_process_pool_gives_identical_results_and_reuses_workers(serial_results,
 def test_a_killed_worker_loses_no_results(serial_results, closed, tmp_path):
     pol = closed.policy(1)
     ends = closed.stage_ends(1)
-    with ProcessExecutor(workers=2) as ex:
-        r = evaluate(DiesOnce(pol, tmp_path / "died"), N, executor=ex, stage_ends=ends)
+    with ProcessExecutor(workers=2, backend="pybullet") as ex:
+        r = evaluate(DiesOnce(pol, tmp_path / "died"), N, executor=ex, task=Task(ends))
         assert (tmp_path / "died").exists()
         assert r.outcomes() == serial_results.outcomes()          # the dead worker's episode was retried
-        dead = evaluate(AlwaysDies(pol, ""), 1, executor=ex, stage_ends=ends)
+        dead = evaluate(AlwaysDies(pol, ""), 1, executor=ex, task=Task(ends))
         assert "worker died (exit code 4) 2 times" in dead.episodes[0].failure
         assert not dead.episodes[0].succeeded
-        again = evaluate(pol, 1, executor=ex, stage_ends=ends)    # the pool still works afterwards
+        again = evaluate(pol, 1, executor=ex, task=Task(ends))    # the pool still works afterwards
         assert again.outcomes() == serial_results.outcomes()[:1]
 
 
 def test_ray_gives_identical_results_and_survives_a_killed_actor(serial_results, closed, tmp_path):
     ray = pytest.importorskip("ray")
     ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
-    with make_executor("ray", workers=2) as ex:
-        r = evaluate(DiesOnce(closed.policy(1), tmp_path / "died"), N, executor=ex, stage_ends=closed.stage_ends(1))
+    with make_executor("ray", workers=2, backend="pybullet") as ex:
+        r = evaluate(DiesOnce(closed.policy(1), tmp_path / "died"), N, executor=ex, task=Task(closed.stage_ends(1)))
     ray.shutdown()
     assert (tmp_path / "died").exists()
     assert r.outcomes() == serial_results.outcomes() and r.executor == "ray"
@@ -97,8 +99,8 @@ def test_bad_arguments_are_clear_errors(closed):
     with pytest.raises(ValueError, match="conditions = '0'"):
         resolve_conditions("0")
     with pytest.raises(ValueError, match="executor = 'dask'"):
-        make_executor("dask")
+        make_executor("dask", backend="pybullet")
     with pytest.raises(ValueError, match="workers = 0"):
-        ProcessExecutor(workers=0)
-    with pytest.raises(FileNotFoundError, match="built-ins"):
+        ProcessExecutor(workers=0, backend="pybullet")
+    with pytest.raises(LacectlError, match="built-ins"):
         evaluate("half-hitch", 1)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from lacectl.gym import ENV_ID   # importing it registers lacectl/Shoe-v0
+from lacectl.envs import ENV_ID   # importing it registers lacectl/Shoe-v0
 
 
 @pytest.fixture(scope="module")

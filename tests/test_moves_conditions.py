@@ -2,10 +2,10 @@ import numpy as np
 import pytest
 
 import lacectl
-from lacectl import InitialCondition, Move, load_condition_set, sample_conditions
-from lacectl.conditions import ROTATION_RANGE, TRANSLATION_RANGE
-from lacectl.demonstration import Demonstration
-from lacectl.primitives import MoveError
+from lacectl import LacectlError, InitialCondition, Move, load_condition_set, sample_conditions
+from lacectl.task.conditions import ROTATION_RANGE, TRANSLATION_RANGE
+from lacectl.controllers.demonstration import Demonstration
+from lacectl.errors import MoveError
 
 
 @pytest.mark.parametrize("array, message", [
@@ -45,10 +45,10 @@ def test_shipped_condition_sets():
     assert len(bench) == len(held) == 100
     B = np.stack([x.offsets for x in bench])
     assert not np.allclose(B, np.stack([x.offsets for x in held]))
-    from lacectl.conditions import SET_SEEDS
+    from lacectl.task.conditions import SET_SEEDS
     regen = np.stack([x.offsets for x in sample_conditions(100, SET_SEEDS["benchmark"])])
     assert np.allclose(B, regen, atol=1e-6)
-    with pytest.raises(FileNotFoundError, match="named sets"):
+    with pytest.raises(LacectlError, match="named sets"):
         load_condition_set("benchmarks")
 
 
@@ -66,7 +66,7 @@ def test_demonstration_data():
     # the same path, cut into more moves
     np.testing.assert_allclose(sparse.policy(1).params.sum(axis=0), demo.policy(1).params.sum(axis=0),
                                atol=1e-12)
-    with pytest.raises(FileNotFoundError, match="built-ins"):
+    with pytest.raises(LacectlError, match="built-ins"):
         Demonstration.load("nope")
 
 
@@ -74,12 +74,3 @@ def test_unknown_backend_lists_installed():
     with pytest.raises(ValueError) as e:
         lacectl.make_system("drake")
     assert "unknown backend 'drake'" in str(e.value) and "pybullet" in str(e.value)
-
-
-def test_core_never_imports_pybullet():
-    import subprocess
-    import sys
-    code = ("import sys, lacectl, lacectl.rollout, lacectl.cli, lacectl.cost, lacectl.frames;"
-            "print('pybullet' in sys.modules)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "False"

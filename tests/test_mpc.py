@@ -7,7 +7,7 @@ import torch
 
 from lacectl import AISMPC
 from lacectl.ais.model import AISModel, ModelConfig
-from lacectl.mpc import ExportedAIS, LatentQP
+from lacectl.controllers.mpc import ExportedAIS, LatentQP
 
 
 def linear_ais(n=4, k=2, T=5, seed=0):

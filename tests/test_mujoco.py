@@ -1,11 +1,13 @@
 """What is particular to the MuJoCo backend (the shared behaviour is in tests/conformance/)."""
 import mujoco
 import numpy as np
+
+from lacectl.task.task import Task
 import pytest
 
 import lacectl
 from lacectl import ConfigError, Move, SceneConfig
-from lacectl.rollout import rollout
+from lacectl.run.rollout import rollout
 
 
 def test_the_model_is_built_from_the_scene():
@@ -54,13 +56,13 @@ def test_mujoco_warnings_are_reported_as_divergence():
     scene.controller.kp, scene.controller.force_limit = 1e10, 1e14
     with lacectl.make_system("mujoco", scene) as s:
         traj = rollout(s, lacectl.OpenLoopPolicy([Move.from_arms([0, 0, 0.05, 0], [0, 0, 0.05, 0])]),
-                       None, stage_ends={1: 1})
+                       None, task=Task({1: 1}))
     assert "MuJoCo warning: bad acceleration" in traj.failure
 
 
 def test_same_policy_runs_on_both_backends_by_name():
     """One name changes the physics: the same closed-loop policy and conditions through evaluate."""
-    from lacectl.evaluation import evaluate
+    from lacectl.run.evaluation import evaluate
     out = {b: evaluate("closed-loop", 2, backend=b, executor="serial") for b in ("pybullet", "mujoco")}
     assert all(r.successes() == 2 for r in out.values())
     assert np.isfinite([e.final_cost for e in out["mujoco"].episodes]).all()

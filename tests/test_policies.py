@@ -1,5 +1,7 @@
 """Both parameterizations: flat vectors that round-trip, clear errors, and how their targets react to the laces."""
 import numpy as np
+
+from lacectl.task.task import Task
 import pytest
 
 import lacectl
@@ -59,8 +61,8 @@ def test_bad_vectors_are_clear_errors(demo, closed):
 
 def test_closed_loop_demo_commands_the_open_loop_targets_from_nominal(system, demo, closed):
     ends = demo.stage_ends(1)
-    a = lacectl.rollout(system, demo.policy(1), None, stage_ends=ends)
-    b = lacectl.rollout(system, closed.policy(1), None, stage_ends=ends)
+    a = lacectl.rollout(system, demo.policy(1), None, task=Task(ends))
+    b = lacectl.rollout(system, closed.policy(1), None, task=Task(ends))
     ta = np.array([o.targets for o in a.observations])
     tb = np.array([o.targets for o in b.observations])
     np.testing.assert_allclose(ta, tb, atol=1e-5)

@@ -4,7 +4,7 @@ import pytest
 
 import lacectl
 from lacectl import Move, SceneConfig
-from lacectl.lace_geometry import joint_angles
+from lacectl.sim.lace_geometry import joint_angles
 
 
 @pytest.mark.parametrize("field, value, timestep, message", [

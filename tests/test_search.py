@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from lacectl import Demonstration
-from lacectl.search import CheckpointError, CMAPolicySearch, CMASearch, SearchConfig
+from lacectl.errors import CheckpointError
+from lacectl.search import CMAPolicySearch, CMASearch, SearchConfig
 
 TARGET = np.array([0.3, -0.2, 0.1, 0.0, 0.25])
 

@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from lacectl.cost import DemonstrationCost
-from lacectl.rollout import Trajectory
-from lacectl.success import crossings, gauss_code, laces_wrap
+from lacectl.task.cost import DemonstrationCost
+from lacectl.run.rollout import Trajectory
+from lacectl.task.success import crossings, gauss_code, laces_wrap
 
 
 def twisted_pair(half_turns, n=200, radius=0.05, length=1.0, handed=1):

@@ -9,29 +9,24 @@ actuators on those joints (integrated implicitly, see docs/scene-model.md), its
 small integral term and the setpoint generator run in Python every
 `controller.update_period`, so the physics runs `nstep` steps at a time in C.
 
-The model is compiled once; reset() restores it with mj_resetData and never
-rebuilds. Engine settings live in the scene's `backend: {mujoco: {...}}`.
+The model is compiled once; reset() (the control flow is ShoeSystem's) restores
+it with mj_resetData, which is exact, and never rebuilds. Engine settings live in the scene's `backend: {mujoco: {...}}`.
 """
 from __future__ import annotations
 
 import inspect
 import math
 import os
-import time
 
 os.environ.setdefault("MUJOCO_GL", "egl")   # offscreen rendering without a display
 
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from lacectl.conditions import InitialCondition  # noqa: E402
-from lacectl.gripper_control import SetpointGenerator, set_move_goals, steps_per_update  # noqa: E402
-from lacectl.lace_geometry import hanging_angles  # noqa: E402
-from lacectl.primitives import Move  # noqa: E402
-from lacectl.scene import ConfigError  # noqa: E402
-from lacectl.system import DEFAULT_CAMERA, MoveResult, Observation, ShoeSystem, SystemInfo  # noqa: E402
-
-SIDES = (-1.0, 1.0)           # left lace / gripper on -y, right on +y
+from lacectl.errors import ConfigError  # noqa: E402
+from lacectl.sim.gripper_control import steps_per_update  # noqa: E402
+from lacectl.sim.lace_geometry import hanging_angles  # noqa: E402
+from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo  # noqa: E402
 NAMES = ("left", "right")
 LACE_RGBA = ("0.85 0.2 0.15 1", "0.15 0.35 0.85 1")
 GRIPPER_RGBA = ("0.9 0.75 0.2 1", "0.2 0.75 0.4 1")
@@ -64,6 +59,19 @@ def engine_settings(scene) -> dict:
     unknown = sorted(set(extras) - set(ENGINE_DEFAULTS))
     if unknown:
         raise ConfigError(f"scene.backend.mujoco: unknown setting {unknown[0]!r}; known: {sorted(ENGINE_DEFAULTS)}")
+    for key, value in extras.items():      # each setting has its default's type (and length)
+        default, number = ENGINE_DEFAULTS[key], (int, float)
+        if isinstance(default, list):
+            ok = (isinstance(value, (list, tuple)) and len(value) == len(default)
+                  and all(isinstance(v, number) and not isinstance(v, bool) for v in value))
+        elif isinstance(default, str):
+            ok = isinstance(value, str)
+        else:
+            ok = (value is None and key == "timestep") or (isinstance(value, number) and not isinstance(value, bool))
+        if not ok:
+            raise ConfigError(f"scene.backend.mujoco.{key} = {value!r}: expected "
+                              f"{'a list of ' + str(len(default)) + ' numbers' if isinstance(default, list) else type(default).__name__}"
+                              f", like the default {default!r}")
     out = {**ENGINE_DEFAULTS, **extras}
     if out["timestep"] is None:
         out["timestep"] = scene.sim.timestep
@@ -266,30 +274,41 @@ class MuJoCoShoeSystem(ShoeSystem):
         return SystemInfo("mujoco", mujoco.__version__, self.dt,
                           extras={k: v for k, v in self.engine.items() if k != "timestep"})
 
-    def reset(self, ic: InitialCondition | None = None) -> Observation:
-        m, d, la = self.model, self.data, self.scene.lace
-        ic = InitialCondition.nominal() if ic is None else ic
-        if not isinstance(ic, InitialCondition):
-            raise TypeError(f"ic = {ic!r}: expected an InitialCondition or None")
-        mujoco.mj_resetData(m, d)
-        for side, mocap, qadr, off in zip(SIDES, self._mocap, self._lace_qpos, ic.offsets):
-            R = _rpy_matrix(off[3:]) @ _anchor_rotation(side)
-            d.mocap_pos[mocap] = np.array([0.0, side * la.anchor_y, la.anchor_z]) + off[:3]
-            d.mocap_quat[mocap] = _quat(R)
-            d.qpos[qadr] = hanging_angles(R, len(la.link_lengths))
+    # --- engine hooks --------------------------------------------------------------
+    def _restore_world(self):
+        mujoco.mj_resetData(self.model, self.data)
+
+    def _place_lace(self, arm, offsets):
+        d, la, side = self.data, self.scene.lace, SIDES[arm]
+        R = _rpy_matrix(offsets[3:]) @ _anchor_rotation(side)
+        d.mocap_pos[self._mocap[arm]] = np.array([0.0, side * la.anchor_y, la.anchor_z]) + offsets[:3]
+        d.mocap_quat[self._mocap[arm]] = _quat(R)
+        d.qpos[self._lace_qpos[arm]] = hanging_angles(R, len(la.link_lengths))
+
+    def _place_grippers(self):
         w = self.scene.gripper.start_width
-        self.setpoints = []
         for arm in (0, 1):
-            d.qpos[self._finger_qpos[arm]] = 0.5 * w
-            self.setpoints.append(SetpointGenerator(self.scene.controller, self._start[arm], w))
+            self.data.qpos[self._finger_qpos[arm]] = 0.5 * w
         self.integrals = [[0.0] * 6, [0.0] * 6]
         self._apply_controls(integrate=False)
-        mujoco.mj_forward(m, d)
-        self._time = 0.0
-        if self.scene.sim.settle_time > 0:
-            self._run(self.scene.sim.settle_time, stop_when_settled=False)
-        self._time = 0.0
-        return self.observe()
+        mujoco.mj_forward(self.model, self.data)
+
+    def _begin_run(self):
+        self._last_x = self.data.xpos.copy()
+
+    def _apply_setpoints(self):
+        self._apply_controls()
+
+    def _advance(self, steps):
+        mujoco.mj_step(self.model, self.data, nstep=steps)
+        self._time += steps * self.dt
+
+    def _gripper_speeds2(self):
+        v = self.data.qvel[self._grip_dof]
+        return (v * v).sum(axis=1).tolist()
+
+    def _watch(self, interval):
+        return self._runaway(interval)
 
     def _apply_controls(self, integrate=True):
         """Setpoints into the PD actuators' targets, plus the PID's integral term as a target offset.
@@ -306,48 +325,6 @@ class MuJoCoShoeSystem(ShoeSystem):
             ctrl += [target[k] + acc[k] * gain[k] for k in range(3)]
             ctrl += [acc[k] * gain[k] for k in range(3, 6)] + [0.5 * cur[3]] * 2
         self.data.ctrl[:] = ctrl     # per arm: px py pz rx ry rz finger0 finger1
-
-    def move(self, move: Move, callback=None) -> MoveResult:
-        if not isinstance(move, Move):
-            move = Move(move)
-        wall = time.perf_counter()
-        set_move_goals(self.setpoints, move, self.scene.gripper.max_width)
-        res = self._run(self.scene.controller.move_time_limit, stop_when_settled=True, callback=callback)
-        res.wall_time = time.perf_counter() - wall
-        return res
-
-    def _run(self, duration, stop_when_settled, callback=None):
-        """Step the physics for up to `duration` sim seconds, the controllers every update period."""
-        m, d, cfg = self.model, self.data, self.scene.controller
-        per_update = self._per_update
-        n_updates = int(math.ceil(round(duration / self.dt) / per_update))
-        settle2 = cfg.settle_speed ** 2
-        max_contacts, t0, interval = 0, self._time, per_update * self.dt
-        self._last_x = self.data.xpos.copy()
-        for k in range(n_updates):
-            for sp in self.setpoints:
-                sp.update()
-            self._apply_controls()
-            if callback is not None:
-                callback(self)
-            if k:
-                max_contacts = max(max_contacts, int(d.ncon))
-                reason = self._runaway(interval)
-                if reason:
-                    return MoveResult(False, True, reason, self._time - t0, max_contacts)
-                if stop_when_settled and all(sp.reached for sp in self.setpoints):
-                    v = d.qvel[self._grip_dof]
-                    if (v * v).sum(axis=1).max() < settle2:
-                        reason = self._divergence()
-                        if reason:
-                            return MoveResult(False, True, reason, self._time - t0, max_contacts)
-                        return MoveResult(True, False, "settled", self._time - t0, max_contacts)
-            mujoco.mj_step(m, d, nstep=per_update)
-            self._time += per_update * self.dt
-        reason = self._divergence()
-        if reason:
-            return MoveResult(False, True, reason, self._time - t0, max_contacts)
-        return MoveResult(False, False, "time limit: grippers still moving", self._time - t0, max_contacts)
 
     def _runaway(self, interval: float) -> str:
         """Every update, cheaply: watched bodies' average speed over the last `interval` s below
@@ -403,9 +380,6 @@ class MuJoCoShoeSystem(ShoeSystem):
     def penetration(self) -> float:
         n = self.data.ncon
         return max(0.0, -float(self.data.contact.dist[:n].min())) if n else 0.0
-
-    def sim_time(self) -> float:
-        return self._time
 
     def save_state(self):
         """A branch point: MuJoCo's whole integration state (warm start included) and the controllers',

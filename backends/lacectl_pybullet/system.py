@@ -7,24 +7,38 @@ new one once the current world has run, then restores its saved start.
 """
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import sys
-import time
 
 import numpy as np
-import pybullet as pb
-from pybullet_utils.bullet_client import BulletClient
 
-from lacectl.conditions import InitialCondition
-from lacectl.gripper_control import SetpointGenerator, SpatialPID, set_move_goals, steps_per_update
-from lacectl.lace_geometry import hanging_angles
-from lacectl.primitives import Move
-from lacectl.scene import ConfigError
-from lacectl.system import DEFAULT_CAMERA, MoveResult, Observation, ShoeSystem, SystemInfo
+
+@contextlib.contextmanager
+def _silenced(fd: int):
+    """File descriptor `fd` (1 stdout, 2 stderr) sent to /dev/null: Bullet's C code prints banners there."""
+    (sys.stdout if fd == 1 else sys.stderr).flush()
+    saved = os.dup(fd)
+    with open(os.devnull, "w") as null:
+        os.dup2(null.fileno(), fd)
+        try:
+            yield
+        finally:
+            os.dup2(saved, fd)
+            os.close(saved)
+
+
+with _silenced(2):        # 'pybullet build time: ...', once per process (every worker)
+    import pybullet as pb
+from pybullet_utils.bullet_client import BulletClient  # noqa: E402
+
+from lacectl.errors import ConfigError  # noqa: E402
+from lacectl.sim.gripper_control import SpatialPID, steps_per_update  # noqa: E402
+from lacectl.sim.lace_geometry import hanging_angles  # noqa: E402
+from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo  # noqa: E402
 
 LACE_COLORS = ([0.85, 0.2, 0.15, 1], [0.15, 0.35, 0.85, 1])
-SIDES = (-1.0, 1.0)  # left lace / gripper on -y, right on +y
 # Engine settings unless the scene's `backend: {pybullet: {...}}` overrides them. Bullet's
 # default 2 cm contact-breaking threshold keeps many speculative contacts around 1 cm laces;
 # 5 mm gave the same stage-1 outcome on 24 benchmark conditions, about 25% faster.
@@ -34,15 +48,8 @@ MAX_LINKS_PER_LACE = 64   # a lace is one multibody of 2 (n - 1) links, and Bull
 
 def _quiet_client() -> BulletClient:
     """A DIRECT client, without the 'argv[0]=' line Bullet's C code prints on connect."""
-    sys.stdout.flush()
-    saved = os.dup(1)
-    with open(os.devnull, "w") as null:
-        os.dup2(null.fileno(), 1)
-        try:
-            return BulletClient(connection_mode=pb.DIRECT)
-        finally:
-            os.dup2(saved, 1)
-            os.close(saved)
+    with _silenced(1):
+        return BulletClient(connection_mode=pb.DIRECT)
 
 
 def _rot_x(a):
@@ -87,7 +94,6 @@ class _Gripper:
         self.start = (list(position), g.start_width)
         weight = -system.scene.sim.gravity * (g.body_mass + 2 * g.finger_mass)
         self.pid = SpatialPID(system.scene.controller, system.dt, weight)
-        self.setpoint = SetpointGenerator(system.scene.controller, position, g.start_width)
 
 
 class PyBulletShoeSystem(ShoeSystem):
@@ -101,14 +107,17 @@ class PyBulletShoeSystem(ShoeSystem):
             raise ConfigError(f"scene.lace.link_lengths: {n} links per lace; PyBullet's multibody holds at most "
                               f"{MAX_LINKS_PER_LACE}")
         self._per_update = steps_per_update(scene.controller, self.dt, "scene.sim.timestep")
+        extras = scene.backend.get("pybullet", {})
+        if not isinstance(extras, dict):
+            raise ConfigError(f"scene.backend.pybullet = {extras!r}: expected a mapping of "
+                              f"setPhysicsEngineParameter settings")
         self.client = None
-        self._new_world()
         try:
+            self._new_world()
             self._check_explicit_damping()
         except ConfigError:
             self.close()
             raise
-        self._time = 0.0
         self.reset()
 
     def _new_world(self):
@@ -122,8 +131,12 @@ class PyBulletShoeSystem(ShoeSystem):
     # --- building ----------------------------------------------------------------
     def _build(self, extras):
         c, s = self.client, self.scene
-        c.setPhysicsEngineParameter(**{"fixedTimeStep": self.dt, "numSolverIterations": s.sim.solver_iterations,
-                                       "numSubSteps": 0, "deterministicOverlappingPairs": 1, **extras})
+        try:
+            c.setPhysicsEngineParameter(**{"fixedTimeStep": self.dt, "numSolverIterations": s.sim.solver_iterations,
+                                           "numSubSteps": 0, "deterministicOverlappingPairs": 1, **extras})
+        except TypeError as e:     # pybullet names the unknown keyword
+            raise ConfigError(f"scene.backend.pybullet: {e} (a setPhysicsEngineParameter setting, e.g. "
+                              f"numSolverIterations, erp, contactBreakingThreshold)") from None
         c.setGravity(0, 0, s.sim.gravity)
         sh = s.shoe
         q_shoe = pb.getQuaternionFromEuler([0, math.pi / 2, 0])  # cylinder axis along world x
@@ -213,25 +226,28 @@ class PyBulletShoeSystem(ShoeSystem):
     def info(self) -> SystemInfo:
         return SystemInfo("pybullet", pb.getAPIVersion().__str__(), self.dt)
 
-    def reset(self, ic: InitialCondition | None = None) -> Observation:
-        """Restore the built world, in a new client (28 ms) if this one has run: the client keeps history
+    # --- engine hooks --------------------------------------------------------------
+    def _restore_world(self):
+        """The built world, in a new client (28 ms) if this one has run: the client keeps history
         that restoreState leaves alone, and full demonstrations on a restored world could end differently
         from a fresh system's (docs/results.md, "Reset determinism")."""
-        ic = InitialCondition.nominal() if ic is None else ic
-        if not isinstance(ic, InitialCondition):
-            raise TypeError(f"ic = {ic!r}: expected an InitialCondition or None")
         if self._has_run:
             self._new_world()
-        c, la = self.client, self.scene.lace
-        c.restoreState(self._world_state)
-        for side, body, off in zip(SIDES, self.laces, ic.offsets):
-            anchor = np.array([0.0, side * la.anchor_y, la.anchor_z]) + off[:3]
-            q = pb.multiplyTransforms([0, 0, 0], pb.getQuaternionFromEuler(off[3:].tolist()),
-                                      [0, 0, 0], _rot_x(-side * math.pi / 2))[1]
-            c.resetBasePositionAndOrientation(body, anchor.tolist(), q)
-            R = np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
-            for j, a in enumerate(hanging_angles(R, len(la.link_lengths))):
-                c.resetJointState(body, j, a, 0.0)
+        self.client.restoreState(self._world_state)
+
+    def _place_lace(self, arm, offsets):
+        c, la, side = self.client, self.scene.lace, SIDES[arm]
+        body = self.laces[arm]
+        anchor = np.array([0.0, side * la.anchor_y, la.anchor_z]) + offsets[:3]
+        q = pb.multiplyTransforms([0, 0, 0], pb.getQuaternionFromEuler(offsets[3:].tolist()),
+                                  [0, 0, 0], _rot_x(-side * math.pi / 2))[1]
+        c.resetBasePositionAndOrientation(body, anchor.tolist(), q)
+        R = np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
+        for j, a in enumerate(hanging_angles(R, len(la.link_lengths))):
+            c.resetJointState(body, j, a, 0.0)
+
+    def _place_grippers(self):
+        c = self.client
         for gr in self.grippers:
             pos, w = gr.start
             c.resetBasePositionAndOrientation(gr.body, pos, gr.quat)
@@ -239,68 +255,37 @@ class PyBulletShoeSystem(ShoeSystem):
             for j in (0, 1):
                 c.resetJointState(gr.body, j, 0.5 * w, 0.0)
             gr.pid.reset()
-            gr.setpoint = SetpointGenerator(self.scene.controller, pos, w)
-        self._time = 0.0
-        if self.scene.sim.settle_time > 0:
-            self._run(self.scene.sim.settle_time, stop_when_settled=False)
-        self._time = 0.0
-        return self.observe()
 
-    def move(self, move: Move, callback=None) -> MoveResult:
-        if not isinstance(move, Move):
-            move = Move(move)
-        wall = time.perf_counter()
-        set_move_goals([gr.setpoint for gr in self.grippers], move, self.scene.gripper.max_width)
-        res = self._run(self.scene.controller.move_time_limit, stop_when_settled=True, callback=callback)
-        res.wall_time = time.perf_counter() - wall
-        return res
-
-    def _run(self, duration, stop_when_settled, callback=None):
-        """Step the physics with the controllers for up to `duration` sim seconds."""
-        c, cfg = self.client, self.scene.controller
+    def _begin_run(self):
         self._has_run = True
-        per_update = self._per_update
-        n_steps = int(round(duration / self.dt))
-        bodies = [gr.body for gr in self.grippers]
-        settle2 = cfg.settle_speed ** 2
-        max_contacts, t0 = 0, self._time
-        # the per-step calls go to pybullet directly: BulletClient's per-call attribute lookup
-        # was a tenth of the Python time
-        cid, step_simulation = c._client, pb.stepSimulation
+
+    def _apply_setpoints(self):
+        force = [self.scene.controller.finger_force_limit] * 2
+        for gr, sp in zip(self.grippers, self.setpoints):
+            half = 0.5 * sp.current[3]
+            self.client.setJointMotorControlArray(gr.body, [0, 1], pb.POSITION_CONTROL,
+                                                  targetPositions=[half, half], forces=force)
+
+    def _advance(self, steps):
+        """The PID's forces every physics step. The per-step calls go to pybullet directly:
+        BulletClient's per-call attribute lookup was a tenth of the Python time."""
+        cid, step_simulation = self.client._client, pb.stepSimulation
         get_pose, get_velocity = pb.getBasePositionAndOrientation, pb.getBaseVelocity
         apply_force, apply_torque = pb.applyExternalForce, pb.applyExternalTorque
-        for step in range(n_steps):
-            if step % per_update == 0:
-                for gr in self.grippers:
-                    gr.setpoint.update()
-                    half = 0.5 * gr.setpoint.current[3]
-                    c.setJointMotorControlArray(gr.body, [0, 1], pb.POSITION_CONTROL,
-                                                targetPositions=[half, half],
-                                                forces=[cfg.finger_force_limit] * 2)
-                if callback is not None:
-                    callback(self)
-                if step:
-                    max_contacts = max(max_contacts, len(c.getContactPoints()))
-                    reason = self._divergence()
-                    if reason:
-                        return MoveResult(False, True, reason, self._time - t0, max_contacts)
-                    if stop_when_settled and all(gr.setpoint.reached for gr in self.grippers):
-                        vels = [c.getBaseVelocity(b)[0] for b in bodies]
-                        if all(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] < settle2 for v in vels):
-                            return MoveResult(True, False, "settled", self._time - t0, max_contacts)
-            for gr in self.grippers:
+        arms = list(zip(self.grippers, self.setpoints))
+        for _ in range(steps):
+            for gr, sp in arms:
                 pos, quat = get_pose(gr.body, physicsClientId=cid)
                 vel, omega = get_velocity(gr.body, physicsClientId=cid)
-                sp = gr.setpoint.current
-                force, torque = gr.pid(pos, quat, vel, omega, sp[:3], gr.quat)
+                force, torque = gr.pid(pos, quat, vel, omega, sp.current[:3], gr.quat)
                 apply_force(gr.body, -1, force, pos, pb.WORLD_FRAME, physicsClientId=cid)
                 apply_torque(gr.body, -1, torque, pb.WORLD_FRAME, physicsClientId=cid)
             step_simulation(physicsClientId=cid)
             self._time += self.dt
-        reason = self._divergence()
-        if reason:
-            return MoveResult(False, True, reason, self._time - t0, max_contacts)
-        return MoveResult(False, False, "time limit: grippers still moving", self._time - t0, max_contacts)
+
+    def _gripper_speeds2(self):
+        vels = [self.client.getBaseVelocity(gr.body)[0] for gr in self.grippers]
+        return [v[0] * v[0] + v[1] * v[1] + v[2] * v[2] for v in vels]
 
     def _divergence(self) -> str:
         c = self.client
@@ -342,14 +327,14 @@ class PyBulletShoeSystem(ShoeSystem):
 
     def gripper_state(self):
         c = self.client
-        pos, rot, widths, targets = [], [], [], []
+        pos, rot, widths = [], [], []
         for gr in self.grippers:
             p, q = c.getBasePositionAndOrientation(gr.body)
             pos.append(p)
             rot.append(np.array(c.getMatrixFromQuaternion(q)).reshape(3, 3))
             js = c.getJointStates(gr.body, [0, 1])
             widths.append(js[0][0] + js[1][0])
-            targets.append(gr.setpoint.goal)
+        targets = [sp.goal for sp in self.setpoints]
         return np.array(pos), np.array(rot), np.array(widths), np.array(targets)
 
     def contacts(self) -> int:
@@ -363,15 +348,12 @@ class PyBulletShoeSystem(ShoeSystem):
     def penetration(self) -> float:
         return max([0.0] + [-p[8] for p in self.client.getContactPoints()])   # p[8]: signed distance
 
-    def sim_time(self) -> float:
-        return self._time
-
     def save_state(self):
         """A branch point, until the next reset (which may start a new client). Every restore of it
         gives bitwise the same continuation; the run that simply goes on from here can differ by
         ~1e-4 m, as Bullet's contact cache (solver warm starts) is not part of the saved state."""
         return (self.client, self.client.saveState(), self._time,
-                [(gr.setpoint.state(), list(gr.pid.integral)) for gr in self.grippers])
+                [(sp.state(), list(gr.pid.integral)) for gr, sp in zip(self.grippers, self.setpoints)])
 
     def restore_state(self, state) -> None:
         client, sid, t, ctrl = state
@@ -380,8 +362,8 @@ class PyBulletShoeSystem(ShoeSystem):
         self.client.restoreState(sid)
         self._has_run = True
         self._time = t
-        for gr, (sp, integral) in zip(self.grippers, ctrl):
-            gr.setpoint.set_state(sp)
+        for gr, sp, (sp_state, integral) in zip(self.grippers, self.setpoints, ctrl):
+            sp.set_state(sp_state)
             gr.pid.integral = list(integral)
 
     def render(self, width=640, height=480, camera=None) -> np.ndarray:

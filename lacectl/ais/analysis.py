@@ -3,9 +3,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..evaluation import run_episodes
-from ..executors import Episode
-from ..policies import OpenLoopPolicy
+from lacectl.run.evaluation import run_jobs
+from lacectl.run.executors import Job
+from lacectl.task.task import Task
+from lacectl.controllers.policies import OpenLoopPolicy
 
 
 def predicted_vs_true(mpc, condition, cost, executor, n: int = 100, seed: int = 0) -> dict:
@@ -20,15 +21,15 @@ def predicted_vs_true(mpc, condition, cost, executor, n: int = 100, seed: int = 
     rng = np.random.default_rng(seed)
     seqs = [np.clip(mpc.u_bar + rng.uniform(-mpc.du, mpc.du, mpc.u_bar.shape), -mpc.u_max, mpc.u_max)
             for _ in range(n)]
-    episode = lambda i, s: Episode(i, OpenLoopPolicy(s.reshape(T, 2, 4)), condition, {1: T})
+    episode = lambda i, s: Job(i, OpenLoopPolicy(s.reshape(T, 2, 4)), condition, Task({1: T}))
     trajs: dict = {}
-    results = run_episodes(executor, [episode(i, s) for i, s in enumerate(seqs)], cost, None, trajs)
+    results = run_jobs(executor, [episode(i, s) for i, s in enumerate(seqs)], cost, None, trajs)
     z1 = mpc.ais.encode(trajs[0].observations[0].y, 0)      # every sequence starts from the same y_0
     plan, info = qp.solve(z1, 0)
     if plan is None:
         raise RuntimeError(f"the MPC's QP failed at t = 0: {info.status}")
     seqs.append(plan)
-    results += run_episodes(executor, [episode(n, plan)], cost)
+    results += run_jobs(executor, [episode(n, plan)], cost)
     true = np.array([sum(r.step_costs[1:T + 1]) for r in results])
     pred = np.array([qp.predicted_costs(z1, s).sum() for s in seqs])
     return {"predicted": pred[:-1], "true": true[:-1], "mpc_predicted": float(pred[-1]),

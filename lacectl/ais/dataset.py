@@ -17,15 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..conditions import sample_conditions
-from ..cost import DemonstrationCost, build_demonstration_cost
-from ..executors import Episode, make_executor
+from lacectl.errors import ConfigError, DatasetError, FileFormatError
+from lacectl.task.conditions import sample_conditions
+from lacectl.sim.spec import ACT_DIM, OBS_DIM
+from lacectl.task.cost import DemonstrationCost
+from lacectl.run.executors import Job, make_executor
 
 FORMAT = "lacectl-ais-dataset-1"
-
-
-class DatasetError(ValueError):
-    """A dataset file is unreadable, or is not the dataset that was asked for."""
 
 
 @dataclass
@@ -53,7 +51,7 @@ class AISDataset:
     def split(self, fractions=(0.8, 0.1, 0.1), seed: int = 0) -> dict[str, np.ndarray]:
         """Train / validation / test episode indices (usable episodes only), disjoint, from `seed`."""
         if len(fractions) != 3 or not np.isclose(sum(fractions), 1.0) or min(fractions) < 0:
-            raise ValueError(f"fractions = {fractions!r}: expected three non-negative numbers summing to 1")
+            raise ConfigError(f"fractions = {fractions!r}: expected three non-negative numbers summing to 1")
         idx = np.flatnonzero(self.usable)
         idx = idx[np.random.default_rng(seed).permutation(len(idx))]
         n_val = max(int(round(fractions[1] * len(idx))), int(fractions[1] > 0))
@@ -74,7 +72,7 @@ class AISDataset:
         """Load, and check that the metadata entries in `expect` match (e.g. demonstration, horizon)."""
         path = Path(path)
         if not path.is_file():
-            raise FileNotFoundError(f"dataset {path}: no such file")
+            raise FileFormatError(f"dataset {path}: no such file")
         try:
             with np.load(path, allow_pickle=False) as f:
                 meta = json.loads(str(f["meta"]))
@@ -101,17 +99,18 @@ def generate_dataset(out, demonstration=None, *, stage=1, episodes: int = 400,
     """Generate (or resume) the dataset at `out`; chunks of `chunk` episodes are saved as they finish.
 
     demonstration: an open-loop one, by default the backend's stage 1 in 7 sparse moves."""
-    from ..evaluation import resolve_policy, run_episodes
+    from lacectl.controllers.demonstration import Demonstration
+    from lacectl.run.evaluation import build_demonstration_cost, run_jobs
     out = Path(out)
-    demo = resolve_policy(demonstration or f"{backend}-open-loop-sparse7", backend)
+    demo = Demonstration.resolve(demonstration or f"{backend}-open-loop-sparse7", backend)
     policy = demo.policy(stage)
     T = len(policy)
     if int(episodes) != episodes or episodes < 1:
-        raise ValueError(f"episodes = {episodes!r}: must be a positive integer")
+        raise ConfigError(f"episodes = {episodes!r}: must be a positive integer")
     if not 0 <= action_range <= 0.1:
-        raise ValueError(f"action_range = {action_range!r}: expected 0 to 0.1 m")
+        raise ConfigError(f"action_range = {action_range!r}: expected 0 to 0.1 m")
     if policy.kind != "open-loop":
-        raise ValueError(f"{demo.name}: the AIS model's actions are open-loop moves; got a {policy.kind} policy")
+        raise ConfigError(f"{demo.name}: the AIS model's actions are open-loop moves; got a {policy.kind} policy")
     want = {"format": FORMAT, "demonstration": demo.name, "demonstration_vector": policy.vector.tolist(),
             "stage": str(stage), "horizon": T, "seed": seed, "action_range": action_range, "backend": backend,
             "episodes_requested": int(episodes), "cost_samples": cost_samples, "cost_seed": cost_seed}
@@ -127,12 +126,12 @@ def generate_dataset(out, demonstration=None, *, stage=1, episodes: int = 400,
                 return done
         else:
             if cost is None:
-                from ..conditions import InitialCondition
+                from lacectl.sim.inputs import InitialCondition
                 conds = [InitialCondition.nominal()] + sample_conditions(cost_samples, cost_seed, "cost")
                 cost = build_demonstration_cost(demo, conds, stage, executor=ex, backend=backend)
             if cost.horizon != T + 1:
-                raise ValueError(f"cost horizon {cost.horizon} does not fit {T} moves ({T + 1} observations)")
-            done = AISDataset(np.zeros((0, T + 1, 183)), np.zeros((0, T, 8)), np.zeros((0, T + 1)),
+                raise ConfigError(f"cost horizon {cost.horizon} does not fit {T} moves ({T + 1} observations)")
+            done = AISDataset(np.zeros((0, T + 1, OBS_DIM)), np.zeros((0, T, ACT_DIM)), np.zeros((0, T + 1)),
                               np.zeros(0, bool), cost.references, {**want, "cost_meta": cost.meta, "episodes": 0})
         conds = sample_conditions(episodes, seed, "ais")
         t0 = time.perf_counter()
@@ -142,19 +141,19 @@ def generate_dataset(out, demonstration=None, *, stage=1, episodes: int = 400,
             batch = []
             for i in range(start, min(start + chunk, episodes)):
                 noise = np.random.default_rng([seed, i]).uniform(-action_range, action_range, policy.vector.size)
-                batch.append(Episode(i, policy.with_vector(np.clip(policy.vector + noise, lo, hi)), conds[i],
-                                     demo.stage_ends(stage)))
+                batch.append(Job(i, policy.with_vector(np.clip(policy.vector + noise, lo, hi)), conds[i],
+                                 demo.task(stage)))
             trajs: dict = {}
-            results = run_episodes(ex, batch, None, None, trajs)
+            results = run_jobs(ex, batch, None, None, trajs)
             ys, us, cs = [], [], []
             for e, r in zip(batch, results):
-                y = np.full((T + 1, 183), np.nan)
+                y = np.full((T + 1, OBS_DIM), np.nan)
                 traj = trajs.get(e.index)
                 if traj is not None:
                     obs = traj.y
                     y[:len(obs)] = obs
                 ys.append(y)
-                us.append(e.policy.params.reshape(T, 8))
+                us.append(e.policy.params.reshape(T, ACT_DIM))
                 cs.append([cost(y[t], t) if np.isfinite(y[t]).all() else np.nan for t in range(T + 1)])
             done = AISDataset(np.concatenate([done.y, ys]), np.concatenate([done.u, us]),
                               np.concatenate([done.c, cs]),

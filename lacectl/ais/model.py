@@ -14,11 +14,14 @@ from dataclasses import asdict, dataclass, field
 import torch
 from torch import nn
 
+from lacectl.errors import ConfigError
+from lacectl.sim.spec import ACT_DIM, OBS_DIM
+
 
 @dataclass
 class ModelConfig:
-    obs_dim: int = 183
-    act_dim: int = 8
+    obs_dim: int = OBS_DIM
+    act_dim: int = ACT_DIM
     horizon: int = 7               # T: time steps 0..T are one-hot encoded
     latent: int = 100
     hidden: list = field(default_factory=lambda: [100, 100, 100])
@@ -27,9 +30,9 @@ class ModelConfig:
         for k in ("obs_dim", "act_dim", "horizon", "latent"):
             v = getattr(self, k)
             if int(v) != v or v < 1:
-                raise ValueError(f"{k} = {v!r}: must be a positive integer")
+                raise ConfigError(f"{k} = {v!r}: must be a positive integer")
         if not self.hidden or any(int(h) != h or h < 1 for h in self.hidden):
-            raise ValueError(f"hidden = {self.hidden!r}: expected a non-empty list of positive layer sizes")
+            raise ConfigError(f"hidden = {self.hidden!r}: expected a non-empty list of positive layer sizes")
 
 
 class AISModel(nn.Module):
@@ -64,7 +67,7 @@ class AISModel(nn.Module):
         """sigma(y, t): y (..., obs_dim), t an int or a tensor of ints broadcastable to y's batch shape."""
         t = torch.as_tensor(t, device=y.device).expand(y.shape[:-1])
         if (t < 0).any() or (t > self.config.horizon).any():
-            raise ValueError(f"t: expected time steps 0..{self.config.horizon}")
+            raise ConfigError(f"t: expected time steps 0..{self.config.horizon}")
         onehot = nn.functional.one_hot(t.long(), self.config.horizon + 1).to(y.dtype)
         return self.encoder(torch.cat([(y - self.y_mean) / self.y_std, onehot], -1))
 

@@ -26,10 +26,10 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from .dataset import AISDataset
-from .model import AISModel, ModelConfig, nstep_losses
-
-POSITION_SLOTS = np.r_[0:165, 165:168, 174:177]   # keypoint xyz and the two gripper positions in y
+from lacectl.errors import CheckpointError, ConfigError, FileFormatError
+from lacectl.ais.dataset import AISDataset
+from lacectl.ais.model import AISModel, ModelConfig, nstep_losses
+from lacectl.sim.spec import POSITION_ENTRIES
 
 
 @dataclass
@@ -50,13 +50,13 @@ class TrainConfig:
     def validate(self):
         bad = set(self.augment) - {"action", "translation"}
         if bad:
-            raise ValueError(f"augment = {sorted(bad)}: known augmentations are 'action' and 'translation'")
+            raise ConfigError(f"augment = {sorted(bad)}: known augmentations are 'action' and 'translation'")
         for k in ("steps", "batch_size", "epochs", "patience"):
             v = getattr(self, k)
             if int(v) != v or v < 1:
-                raise ValueError(f"{k} = {v!r}: must be a positive integer")
+                raise ConfigError(f"{k} = {v!r}: must be a positive integer")
         if not self.lr > 0:
-            raise ValueError(f"lr = {self.lr!r}: must be positive")
+            raise ConfigError(f"lr = {self.lr!r}: must be positive")
 
 
 def dataset_fingerprint(data: AISDataset) -> dict:
@@ -68,10 +68,10 @@ def load_trained(path, data: AISDataset | None = None) -> tuple[AISModel, dict]:
     path = Path(path)
     path = path / "best.pt" if path.is_dir() else path
     if not path.is_file():
-        raise FileNotFoundError(f"model {path}: no such checkpoint")
+        raise FileFormatError(f"model {path}: no such checkpoint")
     ckpt = torch.load(path, map_location="cpu", weights_only=False)
     if data is not None and ckpt.get("dataset") != dataset_fingerprint(data):
-        raise ValueError(f"model {path} was trained on dataset {ckpt.get('dataset')}, "
+        raise ConfigError(f"model {path} was trained on dataset {ckpt.get('dataset')}, "
                          f"not on this one {dataset_fingerprint(data)}")
     return AISModel.from_checkpoint(ckpt), ckpt
 
@@ -80,7 +80,7 @@ def windows(data: AISDataset, episodes: np.ndarray, n: int):
     """Every window of n moves in the given episodes: tensors y (W, n+1, obs), u (W, n, 8), c (W, n+1), t0 (W,)."""
     T = data.horizon
     if not 1 <= n <= T:
-        raise ValueError(f"n = {n}: the episodes have {T} moves")
+        raise ConfigError(f"n = {n}: the episodes have {T} moves")
     ys, us, cs, ts = [], [], [], []
     for s in range(T - n + 1):
         ys.append(data.y[episodes, s:s + n + 1])
@@ -101,13 +101,13 @@ class Trainer:
         self.n = min(c.steps, data.horizon)
         self.split = data.split(seed=c.split_seed)
         if min(len(v) for v in self.split.values()) == 0:
-            raise ValueError(f"split {({k: len(v) for k, v in self.split.items()})}: every part needs episodes")
+            raise ConfigError(f"split {({k: len(v) for k, v in self.split.items()})}: every part needs episodes")
         self.device = torch.device("cuda" if c.device == "auto" and torch.cuda.is_available()
                                    else ("cpu" if c.device == "auto" else c.device))
         torch.manual_seed(c.seed)
         mc = model_config or ModelConfig(horizon=data.horizon)
         if mc.horizon != data.horizon:
-            raise ValueError(f"model horizon {mc.horizon} != the dataset's {data.horizon} moves")
+            raise ConfigError(f"model horizon {mc.horizon} != the dataset's {data.horizon} moves")
         self.model = AISModel(mc)
         self.model.set_normalization(torch.as_tensor(data.y[self.split["train"]], dtype=torch.float32))
         self.model.to(self.device)
@@ -128,7 +128,7 @@ class Trainer:
         if "translation" in c.augment:
             shift = (torch.rand((len(y), 1, 3), generator=self.gen) * 2 - 1) * c.translation
             y = y.clone()
-            idx = torch.as_tensor(POSITION_SLOTS)
+            idx = torch.as_tensor(POSITION_ENTRIES)
             pos = y[:, :, idx].reshape(len(y), y.shape[1], -1, 3) + shift[:, :, None, :]
             y[:, :, idx] = pos.reshape(len(y), y.shape[1], -1)
         return y, u
@@ -178,7 +178,7 @@ class Trainer:
         s = torch.load(path, map_location="cpu", weights_only=False)
         strip = lambda fp: {**fp, "config": {k: v for k, v in fp["config"].items() if k not in ("epochs", "patience")}}
         if strip(s["fingerprint"]) != strip(self.fingerprint):
-            raise ValueError(f"{path}: a different training run (config, model or dataset differ); "
+            raise ConfigError(f"{path}: a different training run (config, model or dataset differ); "
                              f"use another --out")
         self.model.load_state_dict(s["model"])
         self.opt.load_state_dict(s["opt"])
@@ -192,9 +192,9 @@ class Trainer:
         self.out.mkdir(parents=True, exist_ok=True)
         if resume:
             if not self.resume():
-                raise FileNotFoundError(f"resume: no checkpoint {self.out / 'last.pt'}")
+                raise FileFormatError(f"resume: no checkpoint {self.out / 'last.pt'}")
         elif (self.out / "last.pt").exists():
-            raise FileExistsError(f"{self.out / 'last.pt'} exists: resume it, or choose another --out")
+            raise CheckpointError(f"{self.out / 'last.pt'} exists: resume it, or choose another --out")
         c = self.config
         while len(self.history) < c.epochs and len(self.history) - 1 - self.best_epoch < c.patience:
             t = time.perf_counter()
@@ -226,7 +226,7 @@ class Trainer:
         (self.out / "train.json").write_text(json.dumps({"fingerprint": self.fingerprint,
                                                          "best_epoch": self.best_epoch,
                                                          "best_val": self.best_val}, indent=1))
-        from ..plots import pyplot, save
+        from lacectl.plots import pyplot, save
         plt = pyplot()
         e = [h["epoch"] for h in self.history]
         fig, ax = plt.subplots(1, 2, figsize=(10, 3.6))

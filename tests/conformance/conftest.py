@@ -2,7 +2,7 @@
 import pytest
 
 import lacectl
-from lacectl.demonstration import Demonstration
+from lacectl.controllers.demonstration import Demonstration
 
 BACKENDS = sorted(lacectl.available_backends())
 

@@ -3,14 +3,16 @@
 Parametrized over `lacectl.available_backends()`; see docs/writing-a-backend.md.
 """
 import numpy as np
+
+from lacectl.task.task import Task
 import pytest
 
 import lacectl
 from lacectl import Move, SceneConfig, load_condition_set
-from lacectl.lace_geometry import KEYPOINT_SPACING
-from lacectl.primitives import MoveError
-from lacectl.rollout import rollout
-from lacectl.system import ShoeSystem, SystemInfo
+from lacectl.sim.lace_geometry import KEYPOINT_SPACING
+from lacectl.errors import MoveError
+from lacectl.run.rollout import rollout
+from lacectl.sim.system import ShoeSystem, SystemInfo
 
 
 def arc_spacing(keypoints):
@@ -83,7 +85,7 @@ def test_gripper_tracks_a_commanded_displacement(system):
 
 
 def test_lace_length_and_joint_limits_kept_while_grippers_push_it(system, demo):
-    traj = rollout(system, demo.policy(1), load_condition_set("benchmark")[0], stage_ends=demo.stage_ends(1))
+    traj = rollout(system, demo.policy(1), load_condition_set("benchmark")[0], task=Task(demo.stage_ends(1)))
     assert max(traj.contacts) > 0          # the grippers did touch the laces
     for obs in traj.observations:
         assert np.all(arc_spacing(obs.keypoints) <= KEYPOINT_SPACING + 1e-4)
@@ -93,7 +95,7 @@ def test_lace_length_and_joint_limits_kept_while_grippers_push_it(system, demo):
 
 
 def test_stage1_succeeds_from_nominal(system, demo):
-    traj = rollout(system, demo.policy(1), None, stage_ends=demo.stage_ends(1))
+    traj = rollout(system, demo.policy(1), None, task=Task(demo.stage_ends(1)))
     assert traj.success == {1: True}, traj.failure
     assert all(traj.settled)
     assert traj.observations[-1].gripper_positions[:, 2].min() > 0.6
@@ -108,7 +110,7 @@ def test_stage1_as_seven_sparse_moves_also_lifts_both_laces(system, backend):
 
 def test_stage1_check_fails_when_the_grippers_miss(system):
     miss = lacectl.OpenLoopPolicy([Move.from_arms([0, 0, 0.1, 0], [0, 0, 0.1, 0])])
-    traj = rollout(system, miss, None, stage_ends={1: 1})
+    traj = rollout(system, miss, None, task=Task({1: 1}))
     assert traj.success == {1: False} and "does not touch" in traj.failure
     assert not system.gripper_lace_contacts().any()
     assert system.contacts() == 0 and system.penetration() == 0.0
@@ -174,7 +176,7 @@ def test_a_diverging_simulation_is_a_failed_rollout(backend):
     scene.controller.force_limit = 1e12
     with lacectl.make_system(backend, scene) as s:
         move = Move.from_arms([0, 0, 0.05, 0], [0, 0, 0.05, 0])
-        traj = rollout(s, lacectl.OpenLoopPolicy([move] * 3), None, stage_ends={1: 3})
+        traj = rollout(s, lacectl.OpenLoopPolicy([move] * 3), None, task=Task({1: 3}))
     assert "diverged" in traj.failure and traj.failure.startswith("move 0")
     assert traj.success == {1: False}
 
@@ -186,7 +188,7 @@ def test_invalid_move_from_a_policy_ends_the_rollout(system):
 
         def act(self, obs, t, system):
             return np.full(8, np.nan)
-    traj = rollout(system, Bad(), None, n_moves=2)
+    traj = rollout(system, Bad(), None, task=Task(moves=2))
     assert "invalid move" in traj.failure and traj.moves == []
 
 

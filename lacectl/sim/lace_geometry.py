@@ -11,6 +11,8 @@ import math
 
 import numpy as np
 
+from lacectl.errors import ConfigError
+
 N_KEYPOINTS = 55
 KEYPOINT_SPACING = 0.05
 
@@ -24,7 +26,7 @@ class LaceGeometry:
         self.total_length = 2 * self.lace_length + self.connector_length
         span = (N_KEYPOINTS - 1) * KEYPOINT_SPACING
         if span > self.total_length:
-            raise ValueError(f"lace too short for {N_KEYPOINTS} keypoints at {KEYPOINT_SPACING} m: "
+            raise ConfigError(f"lace too short for {N_KEYPOINTS} keypoints at {KEYPOINT_SPACING} m: "
                              f"total length {self.total_length:.3f} m < {span:.3f} m")
         start = 0.5 * (self.total_length - span)
         # whole-lace arc length of each keypoint, measured from the left tip
@@ -50,7 +52,7 @@ class LaceGeometry:
 
     def frame_at(self, starts, rots, s: float):
         if not np.isfinite(s) or not 0.0 <= s <= self.lace_length:
-            raise ValueError(f"s = {s!r}: must lie in [0, {self.lace_length:.3f}] m along the lace")
+            raise ConfigError(f"s = {s!r}: must lie in [0, {self.lace_length:.3f}] m along the lace")
         i = int(min(np.searchsorted(self.cum, s, side="right") - 1, len(self.lengths) - 1))
         return starts[i] + (s - self.cum[i]) * rots[i][:, 2], rots[i].copy()
 

@@ -7,18 +7,26 @@ successful demonstration runs from sampled initial conditions.
 from __future__ import annotations
 
 import json
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
+from lacectl.errors import ConfigError
+
+
+DIVERGED_COST = 1e6   # the cost of a state that is no longer finite
+
 
 class DemonstrationCost:
+    """c_t(y) against reference observation sequences (demos, T + 1, dim); `meta` says where they came from."""
+
     def __init__(self, references: np.ndarray, meta: dict | None = None):
         refs = np.asarray(references, dtype=float)
         if refs.ndim != 3 or refs.shape[0] == 0:
-            raise ValueError(f"references: expected shape (demos, T + 1, dim), got {refs.shape}")
+            raise ConfigError(f"references: expected shape (demos, T + 1, dim), got {refs.shape}")
         if not np.all(np.isfinite(refs)):
-            raise ValueError("references: non-finite values")
+            raise ConfigError("references: non-finite values")
         self.references = refs
         self.meta = dict(meta or {})
 
@@ -31,18 +39,18 @@ class DemonstrationCost:
         """From successful trajectories (failed ones are skipped), all of the same length."""
         good = [t.y for t in trajectories if t.succeeded]
         if not good:
-            raise ValueError("no successful trajectory to build a demonstration cost from")
+            raise ConfigError("no successful trajectory to build a demonstration cost from")
         lengths = {len(y) for y in good}
         if len(lengths) != 1:
-            raise ValueError(f"trajectories differ in length: {sorted(lengths)}")
+            raise ConfigError(f"trajectories differ in length: {sorted(lengths)}")
         return cls(np.stack(good), {**(meta or {}), "n_demonstrations": len(good)})
 
     def __call__(self, y: np.ndarray, t: int) -> float:
         y = np.asarray(y, dtype=float)
         if y.shape != self.references.shape[2:]:
-            raise ValueError(f"y: expected shape {self.references.shape[2:]}, got {y.shape}")
+            raise ConfigError(f"y: expected shape {self.references.shape[2:]}, got {y.shape}")
         if not 0 <= t < self.horizon:
-            raise ValueError(f"t = {t}: cost defined for t in [0, {self.horizon - 1}]")
+            raise ConfigError(f"t = {t}: cost defined for t in [0, {self.horizon - 1}]")
         return float(np.min(np.sum((self.references[:, t] - y) ** 2, axis=1)))
 
     def final(self, y: np.ndarray) -> float:
@@ -56,17 +64,27 @@ class DemonstrationCost:
     def save(self, path) -> None:
         np.savez_compressed(path, references=self.references, meta=json.dumps(self.meta))
 
+    def of_episode(self, traj) -> tuple[float, float, list]:
+        """(final, total, per step) cost of an episode.
+
+        final: the last observation against the references' final states. total: sum over the
+        horizon of c_t(y_t), where an episode that ended early (diverged, invalid move) stays at
+        its last observation for the remaining steps, so stopping early never pays.
+        """
+        ys = [o.y for o in traj.observations]
+        ys += [ys[-1]] * (self.horizon - len(ys))
+        per_step = [self(y, t) if np.all(np.isfinite(y)) else DIVERGED_COST for t, y in enumerate(ys[:self.horizon])]
+        final = self.final(ys[-1]) if np.all(np.isfinite(ys[-1])) else DIVERGED_COST
+        return (float(min(final, DIVERGED_COST)), float(min(sum(per_step), DIVERGED_COST * self.horizon)),
+                [float(c) for c in per_step])
+
+    @classmethod
+    def shipped(cls, backend: str, stage) -> "DemonstrationCost | None":
+        """The cost shipped for a backend and stage (lacectl/data/costs/), or None if there is none."""
+        path = Path(str(resources.files("lacectl") / "data" / "costs" / f"{backend}-stage{stage}.npz"))
+        return cls.load(path) if path.is_file() else None
+
     @classmethod
     def load(cls, path) -> "DemonstrationCost":
         with np.load(Path(path), allow_pickle=False) as f:
             return cls(f["references"], json.loads(str(f["meta"])))
-
-
-def build_demonstration_cost(demonstration, conditions, stage=1, **evaluate_options) -> DemonstrationCost:
-    """Run `demonstration` from each condition (through `evaluate`); keep the successful runs as references."""
-    from .evaluation import evaluate
-    res = evaluate(demonstration, conditions, stage=stage, cost=None, keep_trajectories=True, **evaluate_options)
-    trajs = [res.trajectories[e.index] for e in res.episodes if e.succeeded]
-    meta = {"demonstration": res.policy, "stage": str(stage), "backend": res.backend,
-            "conditions": [e.condition for e in res.episodes if e.succeeded]}
-    return DemonstrationCost.from_trajectories(trajs, meta)

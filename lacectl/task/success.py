@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .lace_geometry import N_KEYPOINTS
+from lacectl.sim.lace_geometry import N_KEYPOINTS
 
 MID = N_KEYPOINTS // 2  # keypoint 27 is the middle of the connector
 
@@ -94,3 +94,15 @@ def tie_success(obs, views=((1.0, 0, 0), (0, 1.0, 0), (0, 0, 1.0))) -> bool:
     """The full tie: the laces wrap each other seen along some axis."""
     a, b = lace_halves(obs.keypoints)
     return any(laces_wrap(a, b, v) for v in views)
+
+
+def laces_lifted(system, obs) -> tuple[bool, str]:
+    """Stage 1's check on a system: both laces lifted, each by its own gripper."""
+    shoe = system.scene.shoe
+    return stage1_success(obs, system.gripper_lace_contacts(), shoe.center[2] + shoe.radius)
+
+
+def laces_wrapped(system, obs) -> tuple[bool, str]:
+    """Stage 2's check: the laces wrap each other seen along some axis (tie_success)."""
+    ok = tie_success(obs)
+    return ok, "" if ok else "the laces do not wrap each other"

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 
-from .scene import ConfigError
+from lacectl.errors import ConfigError
 
 
 def steps_per_update(cfg, dt: float, field: str) -> int:

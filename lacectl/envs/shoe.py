@@ -1,6 +1,6 @@
 """A Gymnasium environment: one step is one move, as the thesis's planners see the task.
 
-    import gymnasium, lacectl.gym
+    import gymnasium, lacectl.envs
     env = gymnasium.make("lacectl/Shoe-v0", backend="pybullet", stage=1)
 
 Action: one open-loop move, per arm (dx, dy, dz, dw) (8 numbers, float32).
@@ -15,25 +15,28 @@ into the benchmark set.
 """
 from __future__ import annotations
 
+from lacectl.errors import MissingExtraError
+
 try:
     import gymnasium as gym
 except ImportError as e:
-    raise ImportError("lacectl.gym needs Gymnasium: pip install 'lacectl[gym]'") from e
+    raise MissingExtraError("lacectl.envs needs Gymnasium: pip install 'lacectl[gym]'") from e
 import numpy as np
 from gymnasium import spaces
 
-from .backends import make_system
-from .conditions import ROTATION_RANGE, TRANSLATION_RANGE, InitialCondition, load_condition_set
-from .cost import DemonstrationCost
-from .evaluation import default_cost, resolve_policy
-from .policies import OpenLoopPolicy
-from .primitives import Move
-from .rollout import check_stage
-from .scene import SceneConfig
+from lacectl.controllers.demonstration import Demonstration
+from lacectl.controllers.policies import OpenLoopPolicy
+from lacectl.errors import ConfigError, MoveError
+from lacectl.run.rollout import EpisodeLoop
+from lacectl.sim.backends import make_system
+from lacectl.sim.inputs import InitialCondition, Move
+from lacectl.sim.scene import SceneConfig
+from lacectl.sim.spec import ACT_DIM, OBS_DIM
+from lacectl.task.conditions import ROTATION_RANGE, TRANSLATION_RANGE, load_condition_set
+from lacectl.task.cost import DemonstrationCost
 
 ENV_ID = "lacectl/Shoe-v0"
 OBS_BOUND = 10.0         # m; y is clipped to it (only a blown-up simulation reaches it)
-DIVERGED_REWARD = -1e6   # where the state is no longer finite; never better than a real outcome
 
 
 class ShoeEnv(gym.Env):
@@ -42,23 +45,20 @@ class ShoeEnv(gym.Env):
     def __init__(self, backend: str = "pybullet", stage: int | str = 1, scene: SceneConfig | None = None,
                  demonstration: str | None = None, cost="default", render_mode: str | None = None):
         if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ValueError(f"render_mode = {render_mode!r}: expected None or one of {self.metadata['render_modes']}")
+            raise ConfigError(f"render_mode = {render_mode!r}: expected None or one of {self.metadata['render_modes']}")
         self.render_mode = render_mode
         self.system = make_system(backend, scene or SceneConfig())
-        demo = resolve_policy(demonstration or "open-loop", backend)
-        self.stage_ends = demo.stage_ends(stage)
-        self.horizon = max(self.stage_ends.values())
-        self.cost: DemonstrationCost | None = default_cost(backend, stage) if isinstance(cost, str) else cost
+        demo = Demonstration.resolve(demonstration or "open-loop", backend)
+        cost = DemonstrationCost.shipped(backend, stage) if isinstance(cost, str) else cost
+        self.task = demo.task(stage, cost)
+        self.loop = EpisodeLoop(self.system, self.task)
         lo, hi = OpenLoopPolicy(np.zeros((1, 2, 4))).bounds
         self.action_space = spaces.Box(lo.astype(np.float32), hi.astype(np.float32), dtype=np.float32)
-        self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(183,), dtype=np.float32)
-        self._t = 0
-        self._success: dict = {}
+        self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(OBS_DIM,), dtype=np.float32)
 
-    def _reward(self, y) -> float:
-        if self.cost is None:
-            return 0.0
-        return -(self.cost(y, self._t) if self._t < self.cost.horizon else self.cost.final(y))
+    @property
+    def horizon(self) -> int:
+        return self.task.moves
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
@@ -67,33 +67,30 @@ class ShoeEnv(gym.Env):
             hi = np.array([TRANSLATION_RANGE] * 3 + [ROTATION_RANGE] * 3)
             cond = InitialCondition(self.np_random.uniform(-hi, hi, size=(2, 6)), "gym")
         elif not isinstance(cond, InitialCondition):
-            cond = load_condition_set("benchmark")[int(cond)]
-        obs = self.system.reset(cond)
-        self._t, self._success = 0, {}
+            bench = load_condition_set("benchmark")
+            if not (isinstance(cond, (int, np.integer)) and 0 <= cond < len(bench)):
+                raise ConfigError(f"options['condition'] = {cond!r}: expected an InitialCondition or a benchmark "
+                                  f"index 0 to {len(bench) - 1}")
+            cond = bench[int(cond)]
+        obs = self.loop.start(cond)
         return np.clip(obs.y, -OBS_BOUND, OBS_BOUND).astype(np.float32), {"condition": cond.label, "contacts": obs.contacts}
 
     def step(self, action):
-        if self._t >= self.horizon:
+        if self.loop.done:
             raise RuntimeError("step() after the episode terminated: call reset()")
-        move = Move(np.asarray(action, dtype=float).reshape(8))
-        res = self.system.move(move)
-        obs = self.system.observe()
-        self._t += 1
-        terminated = res.diverged or self._t >= self.horizon
-        failure = f"simulation diverged: {res.reason}" if res.diverged else ""
-        for stage, end in self.stage_ends.items():
-            if end == self._t and not res.diverged:
-                ok, why = check_stage(self.system, stage, obs)
-                self._success[stage] = ok
-                failure = failure or ("" if ok else f"stage {stage}: {why}")
-        if res.diverged:
-            self._success = {s: False for s in self.stage_ends}
+        a = np.asarray(action)
+        if a.shape != (ACT_DIM,) or not np.issubdtype(a.dtype, np.number) or np.iscomplexobj(a):
+            raise MoveError(f"action: expected {ACT_DIM} real numbers (per arm dx, dy, dz, dw), got "
+                            f"shape {a.shape} of {a.dtype}")
+        before = len(self.loop.trajectory.failures)
+        obs, res = self.loop.step(Move(a.astype(float)))
+        traj = self.loop.trajectory
         y = obs.y
-        reward = DIVERGED_REWARD if not np.all(np.isfinite(y)) else self._reward(y)
+        reward = self.task.reward(y, self.loop.t)
         y = np.clip(np.nan_to_num(y, nan=0.0), -OBS_BOUND, OBS_BOUND).astype(np.float32)
-        info = {"success": dict(self._success), "contacts": obs.contacts, "max_contacts": res.max_contacts,
-                "settled": res.settled, "failure": failure, "t": self._t}
-        return y, float(reward), bool(terminated), False, info
+        info = {"success": dict(traj.success), "contacts": obs.contacts, "max_contacts": res.max_contacts,
+                "settled": res.settled, "failure": "; ".join(traj.failures[before:]), "t": self.loop.t}
+        return y, float(reward), bool(self.loop.done), False, info
 
     def render(self):
         if self.render_mode == "rgb_array":
@@ -105,4 +102,4 @@ class ShoeEnv(gym.Env):
 
 
 if ENV_ID not in gym.registry:
-    gym.register(ENV_ID, entry_point="lacectl.gym:ShoeEnv")
+    gym.register(ENV_ID, entry_point="lacectl.envs.shoe:ShoeEnv")

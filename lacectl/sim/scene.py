@@ -14,9 +14,8 @@ from pathlib import Path
 
 import yaml
 
+from lacectl.errors import ConfigError
 
-class ConfigError(ValueError):
-    """A scene (or other config) value is missing, malformed or out of range."""
 
 
 def _num(default, lo=None, hi=None, lo_open=False, doc=""):

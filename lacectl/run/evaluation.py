@@ -11,15 +11,17 @@ import json
 import re
 import time
 from dataclasses import asdict, dataclass, field
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
-from .conditions import InitialCondition, load_condition_set
-from .cost import DemonstrationCost
-from .demonstration import Demonstration
-from .executors import Episode, make_executor
+from lacectl.controllers.demonstration import Demonstration
+from lacectl.errors import ConfigError
+from lacectl.run.executors import Job, make_executor
+from lacectl.sim.backends import agreed_backend
+from lacectl.task.conditions import resolve_conditions
+from lacectl.task.cost import DIVERGED_COST, DemonstrationCost
+from lacectl.task.task import Task
 
 POLICY_ALIASES = ("open-loop", "closed-loop")
 
@@ -31,7 +33,7 @@ class EpisodeResult:
     success: dict            # {stage: bool}
     failure: str
     final_cost: float | None
-    total_cost: float | None     # summed over the cost's horizon (eq. 4.1); see episode_costs
+    total_cost: float | None     # summed over the cost's horizon (eq. 4.1); see DemonstrationCost.of_episode
     sim_time: float
     wall_time: float
     moves: int
@@ -73,11 +75,12 @@ class Results:
         return sum(bool(e.success.get(stage)) for e in self.episodes)
 
     def failures(self) -> dict[str, int]:
-        """How often each kind of failure occurred (move numbers and measured values left out)."""
+        """How often each kind of failure occurred (move numbers and measured values left out); an
+        episode that failed twice (missed stage 1, then broke a lace) counts under both."""
         counts: dict[str, int] = {}
         for e in self.episodes:
-            if e.failure:
-                why = e.failure.split(": ", 1)[-1] if e.failure.startswith("stage") else e.failure
+            for failure in filter(None, e.failure.split("; ")):
+                why = failure.split(": ", 1)[-1] if failure.startswith("stage") else failure
                 why = re.sub(r"-?\d+(\.\d+)?", "#", why)
                 counts[why] = counts.get(why, 0) + 1
         return dict(sorted(counts.items(), key=lambda kv: -kv[1]))
@@ -126,64 +129,44 @@ def _jsonable(d: dict) -> dict:
     return d
 
 
-def resolve_policy(policy, backend: str = "pybullet") -> Demonstration:
-    """'open-loop' / 'closed-loop' (the backend's demonstrations), a built-in name or YAML file, or a Demonstration."""
-    if isinstance(policy, Demonstration):
-        return policy
-    if isinstance(policy, str):
-        return Demonstration.load(f"{backend}-{policy}" if policy in POLICY_ALIASES else policy)
-    raise TypeError(f"policy = {policy!r}: expected a Demonstration, 'open-loop', 'closed-loop' or a file "
-                    f"(a bare policy goes through evaluate(..., stage_ends=...))")
-
-
-def resolve_conditions(conditions) -> tuple[str, list[InitialCondition]]:
-    """'benchmark' / 'heldout' / a YAML file / N (the first N of the benchmark) / a list."""
-    if isinstance(conditions, (list, tuple)):
-        return f"{len(conditions)} conditions", list(conditions)
-    text = str(conditions)
-    if text.isdigit():
-        bench = load_condition_set("benchmark")
-        n = int(text)
-        if not 1 <= n <= len(bench):
-            raise ValueError(f"conditions = {conditions!r}: a number means the first N of the benchmark set, "
-                             f"1 to {len(bench)}; for more write a set with lacectl.conditions.write_condition_set")
-        return f"benchmark[:{n}]", bench[:n]
-    return Path(text).stem, load_condition_set(text)
-
-
-def default_cost(backend: str, stage) -> DemonstrationCost | None:
-    """The shipped demonstration cost for a backend and stage, if there is one."""
-    path = Path(str(resources.files("lacectl") / "data" / "costs" / f"{backend}-stage{stage}.npz"))
-    return DemonstrationCost.load(path) if path.is_file() else None
-
-
-def evaluate(policy, conditions="benchmark", *, stage=1, executor="process", workers=None,
-             backend: str = "pybullet", scene=None, address=None, stage_ends: dict | None = None,
-             cost="default", keep_trajectories: bool = False, progress=None, name: str | None = None) -> Results:
+def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = None, executor="process",
+             workers=None, backend: str | None = None, scene=None, address=None, cost="default",
+             keep_trajectories: bool = False, progress=None, name: str | None = None) -> Results:
     """Run `policy` from every condition and collect the results.
 
-    policy: a Demonstration, 'open-loop' / 'closed-loop', a demonstration file, or a bare policy with
-    `stage_ends` ({stage: moves}). executor: 'serial', 'process' (default, all cores), 'ray', or an
-    executor object (kept open, for many evaluations). cost: 'default' (the shipped one, if any),
-    a DemonstrationCost, or None. progress(done, total, successes, elapsed_s) is called per episode.
+    policy: a Demonstration, 'open-loop' / 'closed-loop', a demonstration file (run through `stage`),
+    or any policy object (in `task`, default the task it names: e.g. AISMPC knows its stages).
+    conditions: anything resolve_conditions takes ('benchmark', 'heldout', a file, 'N', 'sample:N:SEED',
+    a list). executor: 'serial', 'process' (default, all cores), 'ray', or an executor object (kept
+    open, for many evaluations). backend: default the one the policy, executor or cost records.
+    cost: 'default' (the shipped one, if any), a DemonstrationCost, or None.
+    progress(done, total, successes, elapsed_s) is called per episode.
     """
-    if stage_ends is None:
-        demo = resolve_policy(policy, backend)
-        stage_ends, pol, label, kind = demo.stage_ends(stage), demo.policy(stage), demo.name, demo.kind
+    recorded = {"executor": getattr(executor, "backend", ""),
+                "demonstration": getattr(policy, "backend", "") if isinstance(policy, (Demonstration, str)) else "",
+                "cost": cost.meta.get("backend", "") if isinstance(cost, DemonstrationCost) else ""}
+    if isinstance(policy, (Demonstration, str)):
+        demo = Demonstration.resolve(policy, agreed_backend(backend, **{k: v for k, v in recorded.items() if v}))
+        recorded["demonstration"] = demo.backend
+        task = task or demo.task(stage)
+        pol, label, kind = demo.policy(stage), demo.name, demo.kind
     else:
-        pol, label, kind = policy, type(policy).__name__, getattr(policy, "kind", "")
+        pol, label, kind = policy, getattr(policy, "name", type(policy).__name__), getattr(policy, "kind", "")
+        task = task or Task.for_policy(policy)
+        recorded["policy"] = getattr(policy, "backend", "")
+    backend = agreed_backend(backend, **recorded)
     set_name, conds = resolve_conditions(conditions)
     if isinstance(cost, str):
         if cost != "default":
-            raise ValueError(f"cost = {cost!r}: expected 'default', a DemonstrationCost or None")
-        cost = default_cost(backend, stage)
-    episodes = [Episode(i, pol, c, dict(stage_ends)) for i, c in enumerate(conds)]
+            raise ConfigError(f"cost = {cost!r}: expected 'default', a DemonstrationCost or None")
+        cost = DemonstrationCost.shipped(backend, stage)
+    jobs = [Job(i, pol, c, task.without_cost()) for i, c in enumerate(conds)]
     owned = isinstance(executor, str)
     ex = make_executor(executor, workers, backend, scene, address) if owned else executor
     t0 = time.perf_counter()
     trajectories = {} if keep_trajectories else None
     try:
-        results = run_episodes(ex, episodes, cost, progress, trajectories)
+        results = run_jobs(ex, jobs, cost, progress, trajectories)
     finally:
         if owned:
             ex.close()
@@ -191,48 +174,40 @@ def evaluate(policy, conditions="benchmark", *, stage=1, executor="process", wor
                    time.perf_counter() - t0, results, trajectories or {})
 
 
-def run_episodes(executor, episodes: list[Episode], cost=None, progress=None,
-                 trajectories: dict | None = None) -> list[EpisodeResult]:
-    """Run any batch of episodes (each its own policy and condition) on an executor, results in episode order."""
+def run_jobs(executor, jobs: list[Job], cost=None, progress=None,
+             trajectories: dict | None = None) -> list[EpisodeResult]:
+    """Run any batch of jobs (each its own policy, condition and task) on an executor, results in job order;
+    `cost` scores each episode, `trajectories` (a dict) collects them by job index."""
     t0 = time.perf_counter()
     out: dict[int, EpisodeResult] = {}
-    by_index = {e.index: e for e in episodes}
-    for index, o in executor.run(episodes):
+    by_index = {j.index: j for j in jobs}
+    for index, o in executor.run(jobs):
         out[index] = _result(by_index[index], o, cost)
         if trajectories is not None and o.trajectory is not None:
             trajectories[index] = o.trajectory
         if progress:
-            progress(len(out), len(episodes), sum(r.succeeded for r in out.values()), time.perf_counter() - t0)
-    return [out[e.index] for e in episodes]
+            progress(len(out), len(jobs), sum(r.succeeded for r in out.values()), time.perf_counter() - t0)
+    return [out[j.index] for j in jobs]
 
 
-DIVERGED_COST = 1e6   # the cost of a state that is no longer finite
-
-
-def episode_costs(traj, cost) -> tuple[float, float, list]:
-    """(final, total, per step) demonstration cost of a trajectory.
-
-    final: the last observation against the references' final states. total: sum over the
-    cost's horizon of c_t(y_t), where an episode that ended early (diverged, invalid move)
-    stays at its last observation for the remaining steps, so stopping early never pays.
-    """
-    ys = [o.y for o in traj.observations]
-    ys += [ys[-1]] * (cost.horizon - len(ys))
-    per_step = [cost(y, t) if np.all(np.isfinite(y)) else DIVERGED_COST for t, y in enumerate(ys[:cost.horizon])]
-    final = cost.final(ys[-1]) if np.all(np.isfinite(ys[-1])) else DIVERGED_COST
-    return (float(min(final, DIVERGED_COST)), float(min(sum(per_step), DIVERGED_COST * cost.horizon)),
-            [float(c) for c in per_step])
-
-
-def _result(episode: Episode, o, cost) -> EpisodeResult:
-    label = episode.condition.label if episode.condition is not None else "nominal"
+def _result(job: Job, o, cost) -> EpisodeResult:
+    label = job.condition.label if job.condition is not None else "nominal"
     traj = o.trajectory
     if traj is None:
         worst = None if cost is None else DIVERGED_COST
-        return EpisodeResult(episode.index, label, {s: False for s in episode.stage_ends}, o.error or "no result",
+        return EpisodeResult(job.index, label, {s: False for s in job.task.stage_ends}, o.error or "no result",
                              worst, None if cost is None else DIVERGED_COST * cost.horizon, 0.0, o.wall_time, 0, 0,
                              o.worker)
-    final, total, steps = episode_costs(traj, cost) if cost is not None else (None, None, None)
-    return EpisodeResult(episode.index, label, dict(traj.success), traj.failure, final, total,
+    final, total, steps = cost.of_episode(traj) if cost is not None else (None, None, None)
+    return EpisodeResult(job.index, label, dict(traj.success), traj.failure, final, total,
                          float(sum(traj.sim_time)), o.wall_time, len(traj.moves),
                          int(max(traj.contacts, default=0)), o.worker, steps)
+
+
+def build_demonstration_cost(demonstration, conditions, stage=1, **evaluate_options) -> DemonstrationCost:
+    """Run `demonstration` from each condition (through `evaluate`); keep the successful runs as references."""
+    res = evaluate(demonstration, conditions, stage=stage, cost=None, keep_trajectories=True, **evaluate_options)
+    trajs = [res.trajectories[e.index] for e in res.episodes if e.succeeded]
+    meta = {"demonstration": res.policy, "stage": str(stage), "backend": res.backend,
+            "conditions": [e.condition for e in res.episodes if e.succeeded]}
+    return DemonstrationCost.from_trajectories(trajs, meta)

@@ -30,6 +30,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from lacectl.sim.spec import ACT_DIM
+
 
 @dataclass
 class ExportedAIS:
@@ -246,12 +248,12 @@ class AISMPC:
         """From a trained model (folder or best.pt); u_bar is the demonstration's moves for the stage,
         by default those of the demonstration the model's dataset was generated around."""
         from .ais.training import load_trained
-        from .demonstration import Demonstration
+        from lacectl.controllers.demonstration import Demonstration
         model, ckpt = load_trained(path)
         demonstration = demonstration or (ckpt.get("dataset") or {}).get("demonstration")
         if not demonstration:
             raise ValueError(f"model {path}: its checkpoint names no dataset demonstration; pass demonstration=")
-        u_bar = Demonstration.load(demonstration).policy(stage).params.reshape(-1, 8)
+        u_bar = Demonstration.load(demonstration).policy(stage).params.reshape(-1, ACT_DIM)
         return cls(ExportedAIS.from_model(model), u_bar, horizon, name=options.pop("name", f"ais-mpc-H{horizon}"),
                    **options)
 
@@ -271,7 +273,7 @@ class AISMPC:
         self.log = []
 
     def act(self, observation, t: int, system=None):
-        from .primitives import Move
+        from lacectl.sim.inputs import Move
         z1 = self.ais.encode(observation.y, t)
         U, info = self.qp.solve(z1, t)
         if U is None:

@@ -6,6 +6,8 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
+from lacectl.errors import ConfigError
+
 
 class FrameRecorder:
     """A rollout callback that renders every `every` sim seconds into `folder`."""
@@ -31,7 +33,7 @@ class FrameRecorder:
 
     def write_gif(self, name: str = "demo.gif", fps: float = 10.0, scale: float = 0.5) -> Path:
         if not self.paths:
-            raise ValueError("no frames recorded")
+            raise ConfigError("no frames recorded")
         size = (int(self.width * scale), int(self.height * scale))
         frames = [Image.open(p).convert("RGB").resize(size) for p in self.paths]
         out = self.folder / name

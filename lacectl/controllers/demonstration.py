@@ -14,10 +14,12 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .policies import ClosedLoopPolicy, OpenLoopPolicy, ParametricPolicy
+from lacectl.errors import ConfigError, FileFormatError
+from lacectl.controllers.policies import ClosedLoopPolicy, OpenLoopPolicy, ParametricPolicy
+from lacectl.task.task import STAGES, Task
 
-STAGE_NAMES = {1: "lift both laces", 2: "tie"}
 KINDS = {"open-loop": OpenLoopPolicy, "closed-loop": ClosedLoopPolicy}
+ALIASES = ("open-loop", "closed-loop")     # a backend's own demonstrations: '<backend>-open-loop', ...
 
 
 def _named(name: str) -> Path:
@@ -37,7 +39,7 @@ def _parse_policy(kind: str, moves: list[dict]) -> ParametricPolicy:
         arms = [[m[a] for a in ("left", "right")] for m in moves]
         params = [[[*e["offset"], e.get("dw", 0.0), e["p"]] for e in pair] for pair in arms]
         return ClosedLoopPolicy(np.array(params, dtype=float), [[e["lace"] for e in pair] for pair in arms], names)
-    raise ValueError(f"kind = {kind!r}: expected one of {sorted(KINDS)}")
+    raise ConfigError(f"kind = {kind!r}: expected one of {sorted(KINDS)}")
 
 
 @dataclass
@@ -52,17 +54,26 @@ class Demonstration:
     def __post_init__(self):
         n = len(self.full_policy)
         if n != len(self.stages):
-            raise ValueError(f"demonstration {self.name!r}: {n} moves but {len(self.stages)} stages")
+            raise ConfigError(f"demonstration {self.name!r}: {n} moves but {len(self.stages)} stages")
         for i, (a, b) in enumerate(zip(self.stages, self.stages[1:])):
             if b < a:
-                raise ValueError(f"demonstration {self.name!r}: move {i + 1} has stage {b} after stage {a}")
+                raise ConfigError(f"demonstration {self.name!r}: move {i + 1} has stage {b} after stage {a}")
         for s in self.stages:
-            if s not in STAGE_NAMES:
-                raise ValueError(f"demonstration {self.name!r}: unknown stage {s!r}; known {sorted(STAGE_NAMES)}")
+            if s not in STAGES:
+                raise ConfigError(f"demonstration {self.name!r}: unknown stage {s!r}; known {sorted(STAGES)}")
 
     @property
     def kind(self) -> str:
         return self.full_policy.kind
+
+    @classmethod
+    def resolve(cls, policy, backend: str) -> "Demonstration":
+        """'open-loop' / 'closed-loop' (the backend's own), a built-in name or YAML file, or a Demonstration."""
+        if isinstance(policy, Demonstration):
+            return policy
+        if isinstance(policy, str):
+            return cls.load(f"{backend}-{policy}" if policy in ALIASES else policy)
+        raise TypeError(f"policy = {policy!r}: expected a Demonstration, 'open-loop', 'closed-loop' or a file")
 
     @classmethod
     def load(cls, name_or_path: str = "pybullet-open-loop") -> "Demonstration":
@@ -71,14 +82,14 @@ class Demonstration:
         if not path.suffix:
             path = _named(name_or_path)
         if not path.is_file():
-            raise FileNotFoundError(f"demonstration {name_or_path!r}: no such file or built-in; "
+            raise FileFormatError(f"demonstration {name_or_path!r}: no such file or built-in; "
                                     f"built-ins: {builtin_demonstrations()}")
         try:
             data = yaml.safe_load(path.read_text())
             policy = _parse_policy(data.get("kind", "open-loop"), data["moves"])
             stages = [int(m["stage"]) for m in data["moves"]]
         except (yaml.YAMLError, KeyError, TypeError, AttributeError) as e:
-            raise ValueError(f"{path}: not a demonstration (needs moves with left, right, stage): {e!r}") from e
+            raise ConfigError(f"{path}: not a demonstration (needs moves with left, right, stage): {e!r}") from e
         return cls(data.get("name", path.stem), policy, stages, data.get("backend", ""),
                    data.get("description", ""))
 
@@ -101,9 +112,13 @@ class Demonstration:
         """{stage: number of moves when it ends} for every stage up to `stage`."""
         last = max(self.stages) if stage == "all" else int(stage)
         if last not in self.stages:
-            raise ValueError(f"stage = {stage!r}: this demonstration has stages {sorted(set(self.stages))}")
+            raise ConfigError(f"stage = {stage!r}: this demonstration has stages {sorted(set(self.stages))}")
         return {s: max(i + 1 for i, t in enumerate(self.stages) if t == s)
                 for s in sorted(set(self.stages)) if s <= last}
+
+    def task(self, stage: int | str = "all", cost=None) -> Task:
+        """The task its moves up to `stage` run in: each stage judged where it ends."""
+        return Task(self.stage_ends(stage), cost=cost)
 
     def policy(self, stage: int | str = "all") -> ParametricPolicy:
         """The moves up to the end of `stage`."""

@@ -1,7 +1,10 @@
-"""Moves: one motion primitive as the grippers execute it.
+"""What a ShoeSystem consumes: moves and initial conditions.
 
-A Move is, per arm (left, right), a displacement (dx, dy, dz) of the gripper's
-commanded position and a change dw of its width, all in metres (thesis 3.2).
+A Move is one motion primitive as the grippers execute it: per arm (left,
+right), a displacement (dx, dy, dz) of the gripper's commanded position and a
+change dw of its width, all in metres (thesis 3.2). An InitialCondition is the
+thesis's perturbation of each lace's anchor (section 3.4; sampling and the
+shipped condition sets are the task's, in lacectl.task.conditions).
 """
 from __future__ import annotations
 
@@ -10,13 +13,11 @@ from typing import Sequence
 
 import numpy as np
 
+from lacectl.errors import ConfigError, MoveError
+
 ARMS = ("left", "right")
 MAX_DISPLACEMENT = 0.5  # m per axis and move: larger is surely a typo
 MAX_WIDTH_CHANGE = 0.2  # m per move
-
-
-class MoveError(ValueError):
-    """A move has the wrong shape, a non-finite entry or an out-of-range value."""
 
 
 @dataclass(frozen=True)
@@ -58,3 +59,23 @@ class Move:
 
     def __hash__(self):
         return hash(self.array.tobytes())
+
+
+@dataclass(frozen=True)
+class InitialCondition:
+    """`offsets` (2, 6): per lace (left, right) dx, dy, dz [m] and roll, pitch, yaw [rad]."""
+    offsets: np.ndarray
+    label: str = ""
+
+    def __post_init__(self):
+        a = np.asarray(self.offsets, dtype=float)
+        if a.shape != (2, 6):
+            raise ConfigError(f"initial condition {self.label!r}: expected shape (2, 6), got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise ConfigError(f"initial condition {self.label!r}: non-finite offsets {a.tolist()}")
+        a.setflags(write=False)
+        object.__setattr__(self, "offsets", a)
+
+    @classmethod
+    def nominal(cls) -> "InitialCondition":
+        return cls(np.zeros((2, 6)), "nominal")

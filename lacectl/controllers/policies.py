@@ -19,14 +19,11 @@ from typing import Sequence
 
 import numpy as np
 
-from .primitives import ARMS, MAX_DISPLACEMENT, MAX_WIDTH_CHANGE, Move
+from lacectl.errors import PolicyError
+from lacectl.sim.inputs import ARMS, MAX_DISPLACEMENT, MAX_WIDTH_CHANGE, Move
 
 LACE_NAMES = ("left", "right")
 DEFAULT_LACE_LENGTH = 1.3   # m, the default scene's 12 x 0.05 + 7 x 0.10
-
-
-class PolicyError(ValueError):
-    """A parameter vector or table has the wrong shape, a NaN, or an entry out of bounds."""
 
 
 class ParametricPolicy:

@@ -1,0 +1,338 @@
+"""Where episodes run: in this process, in a pool of worker processes, or on Ray.
+
+Every executor follows one contract (`Executor`): `run(jobs)` yields
+`(job.index, JobOutput)` in completion order, `backend` and `workers` say what
+and how many it runs on, `close()` ends its workers. Each worker builds its
+ShoeSystem once and runs every job it gets on it; `reset()` makes each episode
+bitwise that of a freshly built system (MuJoCo restores its data, PyBullet
+builds the scene in a new client once a world has run), so results do not
+depend on which worker ran what.
+
+A worker that fails to build its system (a bad scene value, an unknown engine
+setting) makes `run` raise that error itself. A worker that dies mid-episode
+is replaced and its job retried; a job that kills its worker more than
+`max_retries` times comes back as an error, and every other job's result is
+kept.
+"""
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import pickle
+import time
+import traceback
+from collections import deque
+from dataclasses import dataclass
+from multiprocessing.connection import wait
+from typing import Iterator, Protocol
+
+from lacectl.errors import ConfigError, MissingExtraError, WorkerError
+from lacectl.sim.scene import SceneConfig
+
+
+@dataclass
+class Job:
+    """One episode to run: a policy from an initial condition, in a task."""
+    index: int
+    policy: object
+    condition: object          # InitialCondition, or None for the nominal start
+    task: object               # lacectl.task.Task
+
+
+@dataclass
+class JobOutput:
+    trajectory: object       # Trajectory, or None where the episode raised or killed its worker
+    error: str
+    worker: str              # who ran it: "pid/episode number on that worker's system"
+    wall_time: float
+
+
+class Executor(Protocol):
+    """What every executor offers (see the module docstring)."""
+    name: str
+    backend: str
+    workers: int
+
+    def run(self, jobs) -> Iterator[tuple[int, JobOutput]]: ...
+
+    def close(self) -> None: ...
+
+
+def default_workers() -> int:
+    """The cores this process may use."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def _check_workers(workers):
+    if workers is None:
+        return default_workers()
+    if isinstance(workers, bool) or int(workers) != workers or workers < 1:
+        raise ConfigError(f"workers = {workers!r}: expected a positive integer")
+    return int(workers)
+
+
+class _EpisodeRunner:
+    """A built system and the count of episodes it has run; what every worker holds."""
+
+    def __init__(self, backend: str, scene: dict | None, system=None):
+        from lacectl.sim.backends import make_system
+        self.system = system or make_system(backend, SceneConfig.from_dict(scene) if scene else SceneConfig())
+        self.count = 0
+
+    def run(self, job: Job) -> JobOutput:
+        from lacectl.run.rollout import rollout
+        self.count += 1
+        t0 = time.perf_counter()
+        try:
+            traj = rollout(self.system, job.policy, job.condition, task=job.task)
+            err = ""
+        except Exception:   # a bug in a policy must not end a long run; report it per episode
+            traj, err = None, traceback.format_exc(limit=3)
+        return JobOutput(traj, err, f"{os.getpid()}/{self.count}", time.perf_counter() - t0)
+
+
+class _Retries:
+    """A lost job (its worker died) is retried up to `max_retries` times, then reported as an error."""
+
+    def __init__(self, max_retries: int):
+        self.max_retries, self.attempts = int(max_retries), {}
+
+    def lost(self, job: Job, why: str) -> JobOutput | None:
+        """None: run it again; else the error output to report for it."""
+        n = self.attempts[job.index] = self.attempts.get(job.index, 0) + 1
+        if n > self.max_retries:
+            return JobOutput(None, f"worker died ({why}) {n} times on this episode", "", 0.0)
+        return None
+
+
+class SerialExecutor:
+    """Jobs one after another in this process, on one system (given, or built on first use)."""
+    name = "serial"
+
+    def __init__(self, backend: str = "", scene: SceneConfig | None = None, system=None):
+        self.workers = 1
+        if system is not None and backend and backend != system.info.backend:
+            raise ConfigError(f"backend = {backend!r}, but the system given runs on {system.info.backend!r}")
+        if system is None and not backend:
+            raise ConfigError("SerialExecutor: give a backend (e.g. 'pybullet', 'mujoco') or a system")
+        self.backend = system.info.backend if system is not None else backend
+        self._spec = (self.backend, scene.to_dict() if scene else None)
+        self._runner = _EpisodeRunner(*self._spec, system=system) if system is not None else None
+
+    def run(self, jobs):
+        if self._runner is None:
+            self._runner = _EpisodeRunner(*self._spec)
+        for job in jobs:
+            yield job.index, self._runner.run(job)
+
+    def close(self):
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _process_main(conn, backend, scene):
+    try:
+        runner = _EpisodeRunner(backend, scene)
+    except Exception as e:      # sent to the parent, which raises it: no traceback here
+        try:
+            conn.send(("failed", pickle.dumps(e)))
+        except Exception:
+            conn.send(("failed", pickle.dumps(WorkerError(f"{type(e).__name__}: {e}"))))
+        return
+    conn.send("ready")
+    while True:
+        try:
+            job = conn.recv()
+        except EOFError:
+            return
+        if job is None:
+            return
+        conn.send(runner.run(job))
+
+
+class _Process:
+    def __init__(self, ctx, backend, scene):
+        self.conn, child = ctx.Pipe()
+        self.process = ctx.Process(target=_process_main, args=(child, backend, scene), daemon=True)
+        self.process.start()
+        child.close()
+        self.ready = False
+        self.job = None
+
+
+class ProcessExecutor(SerialExecutor):
+    """A pool of worker processes (spawned: no state shared with the parent), kept across runs."""
+    name = "process"
+
+    def __init__(self, workers: int | None = None, backend: str = "", scene: SceneConfig | None = None,
+                 max_retries: int = 1):
+        if not backend:
+            raise ConfigError("ProcessExecutor: backend is required (e.g. 'pybullet', 'mujoco')")
+        self.workers = _check_workers(workers)
+        self.backend = backend
+        self.max_retries = int(max_retries)
+        self._spec = (backend, scene.to_dict() if scene else None)
+        self._ctx = mp.get_context("spawn")
+        self._pool: list[_Process] = []
+
+    def run(self, jobs):
+        queue = deque(jobs)
+        retries = _Retries(self.max_retries)
+        while len(self._pool) < min(self.workers, len(queue)):
+            self._pool.append(_Process(self._ctx, *self._spec))
+        while queue or any(w.job is not None for w in self._pool):
+            for w in self._pool:
+                if w.ready and w.job is None and queue:
+                    w.job = queue.popleft()
+                    w.conn.send(w.job)
+            ready = set(wait([w.conn for w in self._pool] + [w.process.sentinel for w in self._pool]))
+            for i, w in enumerate(self._pool):
+                if w.conn not in ready and w.process.sentinel not in ready:
+                    continue
+                try:
+                    msg = w.conn.recv() if w.conn.poll() else None
+                except (EOFError, OSError):
+                    msg = None
+                if msg == "ready":
+                    w.ready = True
+                elif isinstance(msg, tuple) and msg[0] == "failed":
+                    self.close()
+                    raise pickle.loads(msg[1])
+                elif msg is not None:
+                    yield w.job.index, msg
+                    w.job = None
+                else:   # the worker is gone (or going): replace it, retry or report its job
+                    w.process.join(1)
+                    if w.process.is_alive():
+                        w.process.terminate()
+                    lost, code = w.job, w.process.exitcode
+                    if not w.ready:
+                        self.close()
+                        raise WorkerError(f"a {self.backend} worker exited (code {code}) before it was ready; a "
+                                          f"script that starts workers must do so under `if __name__ == '__main__':`")
+                    self._pool[i] = _Process(self._ctx, *self._spec)
+                    if lost is not None:
+                        out = retries.lost(lost, f"exit code {code}")
+                        if out is None:
+                            queue.appendleft(lost)
+                        else:
+                            yield lost.index, out
+
+    def close(self):
+        for w in self._pool:
+            try:
+                w.conn.send(None)
+            except OSError:
+                pass
+        for w in self._pool:
+            w.process.join(5)
+            if w.process.is_alive():
+                w.process.terminate()
+        self._pool = []
+
+
+class _RayRunner(_EpisodeRunner):
+    """A Ray actor's runner: a build error is kept and returned by ready(), not lost in the actor's death."""
+
+    def __init__(self, backend, scene):
+        try:
+            super().__init__(backend, scene)
+            self.error = None
+        except Exception as e:
+            self.error = e
+
+    def ready(self):
+        return self.error
+
+
+class RayExecutor(SerialExecutor):
+    """Ray actors, one system each: a local Ray (address=None) or a running cluster's address."""
+    name = "ray"
+
+    def __init__(self, workers: int | None = None, backend: str = "", scene: SceneConfig | None = None,
+                 address: str | None = None, max_retries: int = 1):
+        try:
+            import ray
+        except ImportError as e:
+            raise MissingExtraError("the Ray executor needs Ray: pip install 'lacectl[ray]'") from e
+        if not backend:
+            raise ConfigError("RayExecutor: backend is required (e.g. 'pybullet', 'mujoco')")
+        self.ray = ray
+        if not ray.is_initialized():
+            try:
+                if address:
+                    ray.init(address=address, logging_level="ERROR")
+                else:
+                    ray.init(num_cpus=_check_workers(workers), include_dashboard=False, logging_level="ERROR",
+                             log_to_driver=False)
+            except (ConnectionError, RuntimeError, ValueError) as e:
+                raise WorkerError(f"--address {address!r}: cannot connect to a Ray cluster there "
+                                  f"({type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''})") from e
+        self.workers = _check_workers(workers) if workers or not address else int(ray.cluster_resources()["CPU"])
+        self.backend = backend
+        self.max_retries = int(max_retries)
+        self._spec = (backend, scene.to_dict() if scene else None)
+        self._actor_class = ray.remote(num_cpus=1)(_RayRunner)
+        self._actors = []
+
+    def _new_actor(self):
+        actor = self._actor_class.remote(*self._spec)
+        error = self.ray.get(actor.ready.remote())
+        if error is not None:
+            self.close()
+            raise error
+        return actor
+
+    def run(self, jobs):
+        ray = self.ray
+        queue = deque(jobs)
+        retries = _Retries(self.max_retries)
+        while len(self._actors) < min(self.workers, len(queue)):
+            self._actors.append(self._new_actor())
+        running = {}   # object ref -> (actor slot, job)
+        idle = list(range(len(self._actors)))
+        while queue or running:
+            while idle and queue:
+                slot, job = idle.pop(), queue.popleft()
+                running[self._actors[slot].run.remote(job)] = (slot, job)
+            done, _ = ray.wait(list(running), num_returns=1)
+            slot, job = running.pop(done[0])
+            idle.append(slot)
+            try:
+                out = ray.get(done[0])
+            except ray.exceptions.RayActorError as err:
+                self._actors[slot] = self._new_actor()
+                out = retries.lost(job, type(err).__name__)
+                if out is None:
+                    queue.appendleft(job)
+                    continue
+            yield job.index, out
+
+    def close(self):
+        for a in self._actors:
+            self.ray.kill(a)
+        self._actors = []
+
+
+EXECUTORS = {"serial": SerialExecutor, "process": ProcessExecutor, "ray": RayExecutor}
+
+
+def make_executor(name: str, workers: int | None = None, backend: str = "", scene: SceneConfig | None = None,
+                  address: str | None = None) -> Executor:
+    """An executor by name: 'serial', 'process' (all cores unless `workers`) or 'ray' (at `address`)."""
+    if not backend:
+        raise ConfigError("make_executor: backend is required (e.g. 'pybullet', 'mujoco')")
+    if address and name != "ray":
+        raise ConfigError(f"address = {address!r}: only the Ray executor takes a cluster address; use --executor ray")
+    if name == "serial":
+        return SerialExecutor(backend, scene)
+    if name == "process":
+        return ProcessExecutor(workers, backend, scene)
+    if name == "ray":
+        return RayExecutor(workers, backend, scene, address=address)
+    raise ConfigError(f"executor = {name!r}: expected one of {sorted(EXECUTORS)}")

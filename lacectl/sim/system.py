@@ -1,0 +1,284 @@
+"""The ShoeSystem interface every physics backend implements.
+
+A backend supplies the engine: build and restore its world, place a lace and
+the grippers, advance the physics by one control update, read the raw state
+(lace link poses, gripper poses, contacts) and say when it has diverged. This
+base class owns the control flow around it, the same for every backend:
+reset() (the initial condition, the settle tail), move() and the loop of
+setpoint updates, settle and divergence checks that runs it; and it turns the
+raw state into the observation y in R^183 (lacectl.sim.spec), lace frames for
+closed-loop primitives and the lace-defect check.
+"""
+from __future__ import annotations
+
+import abc
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from lacectl.errors import ConfigError
+from lacectl.sim.gripper_control import SetpointGenerator, set_move_goals
+from lacectl.sim.inputs import InitialCondition, Move
+from lacectl.sim.lace_geometry import LaceGeometry, joint_angles
+from lacectl.sim.scene import SceneConfig
+
+LACES = ("left", "right")
+SIDES = (-1.0, 1.0)     # the left lace and gripper are on -y, the right on +y
+
+
+@dataclass(frozen=True)
+class Frame:
+    """A pose in the world: position (3,) and rotation matrix (3, 3)."""
+    position: np.ndarray
+    rotation: np.ndarray
+
+
+@dataclass
+class Observation:
+    """What the simulator shows after a move.
+
+    y: (183,) = 55 lace keypoints x 3, then per gripper position (3) and the
+    first two columns of its rotation matrix (6), left then right.
+    """
+    keypoints: np.ndarray           # (55, 3), left tip -> shoe -> right tip
+    gripper_positions: np.ndarray   # (2, 3)
+    gripper_rotations: np.ndarray   # (2, 3, 3)
+    widths: np.ndarray              # (2,)
+    targets: np.ndarray             # (2, 4): commanded position and width per arm
+    contacts: int
+    time: float
+
+    @property
+    def y(self) -> np.ndarray:
+        grip = [np.concatenate([p, r[:, 0], r[:, 1]])
+                for p, r in zip(self.gripper_positions, self.gripper_rotations)]
+        return np.concatenate([self.keypoints.reshape(-1), *grip])
+
+
+@dataclass
+class MoveResult:
+    """How a move ended: settled, diverged, or neither (the time limit, grippers still moving)."""
+    settled: bool
+    diverged: bool
+    reason: str
+    duration: float        # sim seconds the move took
+    max_contacts: int
+    wall_time: float = 0.0
+
+
+@dataclass(frozen=True)
+class SystemInfo:
+    """What a backend is, as data: its name, engine version, timestep and engine settings."""
+    backend: str
+    version: str
+    timestep: float
+    extras: dict = field(default_factory=dict)
+
+
+# the camera both backends' render() start from: the shoe, both laces and both grippers in view
+DEFAULT_CAMERA = {"target": [0.0, 0.0, 0.2], "distance": 1.45, "yaw": 60.0, "pitch": -15.0}
+
+
+def _max_angle(rots) -> float:
+    return float(np.abs(joint_angles(rots)).max())
+
+
+class ShoeSystem(abc.ABC):
+    """A shoe scene; reset() returns it to an initial condition, bitwise as a freshly built system would be.
+
+    A backend's constructor builds its world, sets `dt` (the physics timestep) and `_per_update`
+    (physics steps per setpoint update), and calls reset().
+    """
+
+    def __init__(self, scene: SceneConfig):
+        self.scene = scene
+        self.geometry = LaceGeometry(scene.lace)
+        self.setpoints: list[SetpointGenerator] = []     # one per gripper, left then right
+        self._time = 0.0
+
+    # --- the control flow, the same for every backend -----------------------------
+    def reset(self, ic: InitialCondition | None = None) -> Observation:
+        """Back to the built world, apply initial condition `ic` (None: nominal), settle for
+        `scene.sim.settle_time` with the grippers holding their start, time back to 0."""
+        ic = InitialCondition.nominal() if ic is None else ic
+        if not isinstance(ic, InitialCondition):
+            raise TypeError(f"ic = {ic!r}: expected an InitialCondition or None")
+        self._restore_world()
+        for arm, offsets in enumerate(ic.offsets):
+            self._place_lace(arm, offsets)
+        g = self.scene.gripper
+        self.setpoints = [SetpointGenerator(self.scene.controller, p, g.start_width)
+                          for p in (g.left_position, g.right_position)]
+        self._place_grippers()
+        self._time = 0.0
+        if self.scene.sim.settle_time > 0:
+            self._run(self.scene.sim.settle_time, stop_when_settled=False)
+        self._time = 0.0
+        return self.observe()
+
+    def move(self, move: Move, callback=None) -> MoveResult:
+        """Run one motion primitive until both grippers settle or `controller.move_time_limit`.
+
+        `callback(system)`, if given, is called at every setpoint update (for rendering).
+        A blown-up simulation is reported in the result (diverged, with the reason), never raised.
+        """
+        if not isinstance(move, Move):
+            move = Move(move)
+        wall = time.perf_counter()
+        set_move_goals(self.setpoints, move, self.scene.gripper.max_width)
+        res = self._run(self.scene.controller.move_time_limit, stop_when_settled=True, callback=callback)
+        res.wall_time = time.perf_counter() - wall
+        return res
+
+    def _run(self, duration: float, stop_when_settled: bool, callback=None) -> MoveResult:
+        """Up to `duration` sim seconds of control updates: advance the setpoints, hand them to the
+        engine, watch for divergence, stop once settled (if asked), step the physics."""
+        per_update, settle2 = self._per_update, self.scene.controller.settle_speed ** 2
+        n_steps = int(round(duration / self.dt))
+        max_contacts, t0, interval = 0, self._time, per_update * self.dt
+        self._begin_run()
+        for k in range(-(-n_steps // per_update)):
+            for sp in self.setpoints:
+                sp.update()
+            self._apply_setpoints()
+            if callback is not None:
+                callback(self)
+            if k:
+                max_contacts = max(max_contacts, self.contacts())
+                reason = self._watch(interval)
+                if reason:
+                    return MoveResult(False, True, reason, self._time - t0, max_contacts)
+                if (stop_when_settled and all(sp.reached for sp in self.setpoints)
+                        and all(v < settle2 for v in self._gripper_speeds2())):
+                    reason = self._divergence()
+                    if reason:
+                        return MoveResult(False, True, reason, self._time - t0, max_contacts)
+                    return MoveResult(True, False, "settled", self._time - t0, max_contacts)
+            self._advance(min(per_update, n_steps - k * per_update))
+        reason = self._divergence()
+        if reason:
+            return MoveResult(False, True, reason, self._time - t0, max_contacts)
+        return MoveResult(False, False, "time limit: grippers still moving", self._time - t0, max_contacts)
+
+    def sim_time(self) -> float:
+        return self._time
+
+    # --- engine hooks a backend implements ----------------------------------------
+    @abc.abstractmethod
+    def _restore_world(self) -> None:
+        """Back to the world as built, grippers and laces at rest where it put them."""
+
+    @abc.abstractmethod
+    def _place_lace(self, arm: int, offsets: np.ndarray) -> None:
+        """Move lace `arm`'s (0 left, 1 right) welded anchor by offsets (dx, dy, dz, roll, pitch, yaw)
+        about its inner end, the rest of the lace hanging straight down from it (hanging_angles)."""
+
+    @abc.abstractmethod
+    def _place_grippers(self) -> None:
+        """Grippers at their start poses and widths, at rest; their controllers reset to the new
+        `self.setpoints`."""
+
+    def _begin_run(self) -> None:
+        """Called before a run of control updates (e.g. to remember where bodies are)."""
+
+    @abc.abstractmethod
+    def _apply_setpoints(self) -> None:
+        """Hand the setpoints' current targets (`sp.current`) to the engine's controllers."""
+
+    @abc.abstractmethod
+    def _advance(self, steps: int) -> None:
+        """Step the physics `steps` timesteps with the gripper control applied; advance `self._time`."""
+
+    @abc.abstractmethod
+    def _gripper_speeds2(self) -> list:
+        """Each gripper's squared linear speed (m^2/s^2), left then right."""
+
+    @abc.abstractmethod
+    def _divergence(self) -> str:
+        """'' if the simulation is sound, else why not (the full check, where a move ends)."""
+
+    def _watch(self, interval: float) -> str:
+        """The per-update divergence check (default the full one); `interval` s since the last."""
+        return self._divergence()
+
+    # --- what a backend implements ---------------------------------------------
+    @property
+    @abc.abstractmethod
+    def info(self) -> SystemInfo: ...
+
+    @abc.abstractmethod
+    def lace_links(self, lace: str) -> tuple[np.ndarray, np.ndarray]:
+        """Per link, anchor to tip: start points (n, 3) and rotations (n, 3, 3), z along the lace."""
+
+    @abc.abstractmethod
+    def gripper_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Positions (2, 3), rotations (2, 3, 3), widths (2,), commanded targets (2, 4)."""
+
+    @abc.abstractmethod
+    def contacts(self) -> int: ...
+
+    @abc.abstractmethod
+    def gripper_lace_contacts(self) -> np.ndarray:
+        """(2, 2) bool: [gripper, lace] touching, grippers and laces left then right."""
+
+    @abc.abstractmethod
+    def penetration(self) -> float:
+        """The deepest interpenetration of any contact now, in metres (0 without contacts)."""
+
+    @abc.abstractmethod
+    def save_state(self): ...
+
+    @abc.abstractmethod
+    def restore_state(self, state) -> None: ...
+
+    @abc.abstractmethod
+    def render(self, width: int = 640, height: int = 480) -> np.ndarray:
+        """An RGB image (height, width, 3) uint8 of the shoe, both laces and both grippers."""
+
+    def close(self) -> None:
+        pass
+
+    # --- shared by every backend ---------------------------------------------------
+    def observe(self) -> Observation:
+        left, right = self.lace_links("left"), self.lace_links("right")
+        pos, rot, widths, targets = self.gripper_state()
+        return Observation(
+            keypoints=self.geometry.keypoints(left[0], left[1], right[0], right[1]),
+            gripper_positions=pos, gripper_rotations=rot, widths=widths, targets=targets,
+            contacts=self.contacts(), time=self.sim_time())
+
+    def point_on_lace(self, lace: str, s: float) -> Frame:
+        """The frame `s` metres along `lace` ('left' or 'right') from its anchor at the shoe."""
+        if lace not in LACES:
+            raise ConfigError(f"lace = {lace!r}: expected one of {LACES}")
+        starts, rots = self.lace_links(lace)
+        p, r = self.geometry.frame_at(starts, rots, s)
+        return Frame(p, r)
+
+    def joint_bend(self, lace: str) -> float:
+        """The largest universal-joint angle along `lace` (rad), from its link frames."""
+        return _max_angle(self.lace_links(lace)[1])
+
+    def lace_defect(self) -> str:
+        """'' if the laces are sound, else why not (NaN, a torn link, a joint far past its limit:
+        the solver has lost the lace, as PyBullet does with too few iterations or too long a step)."""
+        sim, limit = self.scene.sim, self.scene.lace.joint_limit
+        for lace in LACES:
+            starts, rots = self.lace_links(lace)
+            if not (np.all(np.isfinite(starts)) and np.all(np.isfinite(rots))):
+                return f"{lace} lace state is not finite"
+            gap = self.geometry.max_gap(starts, rots)
+            if gap > sim.max_link_gap:
+                return f"{lace} lace torn: links {gap:.3f} m apart"
+            bend = _max_angle(rots)
+            if limit < math.pi and bend > limit + sim.max_joint_excess:
+                return f"{lace} lace broke its joint limit: a joint at {bend:.2f} rad, limit {limit} rad"
+        return ""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
