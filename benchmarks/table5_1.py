@@ -2,53 +2,65 @@
 
 On the 100 held-out conditions (never used to train): the open-loop demonstration, and AIS-MPC
 with each trained model at the horizon it was trained for (a 1-step model plans 1 move, a 7-step
-model 7). Costs are the dataset's demonstration cost. Writes per-configuration results (JSON, CSV)
-and table5_1.json into benchmarks/results/mpc/, and the cost-over-time figure.
-Usage: python benchmarks/table5_1.py --data DATASET --models DIR [DIR ...] [--conditions heldout]
+model 7). Everything comes from what the repository holds: the demonstration, horizon and dataset
+fingerprint from the model checkpoints, the cost from benchmarks/results/mpc/dataset_cost.npz (the
+dataset's demonstration cost, eq. 5.1: the successful runs of the sparse demonstration from the
+nominal condition and 30 sampled ones; `lacectl cost --demonstration open-loop-sparse7 --samples 30
+--seed 20210603` rebuilds it bitwise). Writes per-configuration results (JSON, CSV) and
+table5_1.json into benchmarks/results/mpc/, and the cost-over-time figure.
+Usage: python benchmarks/table5_1.py [--models DIR ...] [--conditions heldout] [--workers N]
 """
 import argparse
 import json
+import os
 from pathlib import Path
 
 import numpy as np
 
 from lacectl import AISMPC, Demonstration
-from lacectl.ais.dataset import AISDataset
-from lacectl.ais.training import load_trained
+from lacectl.files import read_model
+from lacectl.plots import plot_cost_trajectories
 from lacectl.run.evaluation import evaluate
 from lacectl.run.executors import ProcessExecutor
-from lacectl.plots import plot_cost_trajectories
 from lacectl.run.progress import Progress
+from lacectl.task.cost import DemonstrationCost
 
-OUT = Path(__file__).parent / "results" / "mpc"
+ROOT = Path(__file__).resolve().parent.parent
+RESULTS = ROOT / "benchmarks" / "results"
+OUT = RESULTS / "mpc"
+MODELS = [RESULTS / "ais" / "models" / m for m in ("1step", "1step-action", "7step", "7step-action")]
 THESIS = {"open-loop": 44, "1-step": 50, "1-step+action": 55, "7-step": 91, "7-step+action": 98}
 
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--data", required=True)
-    ap.add_argument("--models", nargs="+", required=True)
+    ap.add_argument("--models", nargs="+", default=[str(m) for m in MODELS])
+    ap.add_argument("--cost", default=str(OUT / "dataset_cost.npz"))
     ap.add_argument("--conditions", default="heldout")
     ap.add_argument("--workers", type=int, default=None)
     args = ap.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
-    data = AISDataset.load(args.data)
-    demo = Demonstration.load(data.meta["demonstration"])
-    T = data.horizon
+    cost = DemonstrationCost.load(args.cost)
+    ckpts = {m: read_model(Path(m) / "best.pt" if Path(m).is_dir() else m) for m in args.models}
+    datasets = {json.dumps(c["dataset"], sort_keys=True) for c in ckpts.values()}
+    if len(datasets) != 1:
+        raise SystemExit(f"the models were trained on different datasets: {sorted(datasets)}")
+    dataset = next(iter(ckpts.values()))["dataset"]
+    demo = Demonstration.load(dataset["demonstration"])
+    if cost.horizon != dataset["horizon"] + 1:
+        raise SystemExit(f"{args.cost}: horizon {cost.horizon}, the models' dataset has {dataset['horizon']} moves")
     rows, results = [], {}
-    with ProcessExecutor(workers=args.workers) as pool:
+    with ProcessExecutor(workers=args.workers, backend=demo.backend) as pool:
         configs = [("open-loop", demo, None)]
-        for m in args.models:
-            _, ckpt = load_trained(m, data)
+        for m, ckpt in ckpts.items():
             tc = ckpt["train_config"]
             label = f"{tc['steps']}-step" + ("+action" if "action" in tc["augment"] else "")
             configs.append((label, AISMPC.from_checkpoint(m, horizon=tc["steps"], demonstration=demo.name), m))
         for label, policy, path in configs:
             res_path = OUT / f"{label}.json"
             print(f"== {label}" + (f" ({path}, horizon {policy.horizon})" if path else ""), flush=True)
-            kw = {} if path is None else {"stage_ends": {1: T}}
-            res = evaluate(policy, args.conditions, executor=pool, cost=data.cost, keep_trajectories=True,
-                           progress=Progress(), name=label, **kw)
+            res = evaluate(policy, args.conditions, executor=pool, cost=cost, keep_trajectories=True,
+                           progress=Progress(), name=label)
             res.to_json(res_path)
             res.to_csv(res_path.with_suffix(".csv"))
             infos = [i for t in res.trajectories.values() for i in t.policy_info if i]
@@ -57,12 +69,13 @@ def main():
             rows.append({"policy": label, "successes": res.successes(), "episodes": res.n,
                          "thesis": THESIS.get(label), "mean_total_cost": float(np.mean([e.total_cost for e in res.episodes])),
                          "failed_solves": failed, "solves": len(infos),
-                         "median_solve_ms": float(np.median(solve) * 1e3) if solve else None, "model": path})
+                         "median_solve_ms": float(np.median(solve) * 1e3) if solve else None,
+                         "model": path and os.path.relpath(path, ROOT)})
             results[label] = res
             print(f"   {label}: {res.successes()}/{res.n}" + (f", {failed} failed solves of {len(infos)}, median "
                   f"solve {rows[-1]['median_solve_ms']:.3f} ms" if path else ""), flush=True)
-    (OUT / "table5_1.json").write_text(json.dumps({"dataset": args.data, "conditions": args.conditions,
-                                                   "rows": rows}, indent=1))
+    (OUT / "table5_1.json").write_text(json.dumps({"dataset": dataset, "cost": os.path.relpath(args.cost, ROOT),
+                                                   "conditions": args.conditions, "rows": rows}, indent=1))
     best = max((r for r in rows if r["model"]), key=lambda r: r["successes"])["policy"]
     plot_cost_trajectories({"open-loop baseline": results["open-loop"], f"AIS-MPC ({best})": results[best]},
                            OUT / "cost_over_time.png", f"demonstration cost over time, {args.conditions} conditions")

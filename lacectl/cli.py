@@ -10,8 +10,8 @@ import numpy as np
 from lacectl import make_system
 from lacectl.sim.backends import available_backends
 from lacectl.sim.inputs import InitialCondition
-from lacectl.task.conditions import load_condition_set
-from lacectl.controllers.demonstration import Demonstration
+from lacectl.task.conditions import resolve_conditions
+from lacectl.controllers.demonstration import resolve_demonstration
 from lacectl.task.task import STAGES, Task
 from lacectl.run.executors import make_executor
 from lacectl.run.rollout import rollout
@@ -32,9 +32,11 @@ def _scene(args):
 
 
 def _system_and_demonstration(args):
-    """The system first, so a bad backend name is reported before anything else."""
-    system = make_system(args.backend, _scene(args))
-    return system, Demonstration.load(args.demonstration or f"{args.backend}-open-loop")
+    """The demonstration and the backend it runs on (--backend, else the one it records), then the system."""
+    if args.backend is not None and args.backend not in available_backends():
+        make_system(args.backend)        # the unknown-backend error, before anything else
+    demo, backend = resolve_demonstration(args.demonstration or "open-loop", args.backend)
+    return make_system(backend, _scene(args)), demo
 
 
 def cmd_demo(args) -> int:
@@ -43,7 +45,7 @@ def cmd_demo(args) -> int:
     if args.condition is None:
         ic = InitialCondition.nominal()
     else:
-        conds = load_condition_set(args.conditions)
+        _, conds = resolve_conditions(args.conditions)
         if not 0 <= args.condition < len(conds):
             raise ConfigError(f"--condition {args.condition}: the {args.conditions} set has "
                              f"conditions 0 to {len(conds) - 1}")
@@ -93,9 +95,9 @@ def cmd_cost(args) -> int:
     from lacectl.run.evaluation import build_demonstration_cost
     from lacectl.run.progress import Progress
     conds = [InitialCondition.nominal()] + sample_conditions(args.samples, args.seed, "cost")
-    demo = Demonstration.resolve(args.demonstration or "closed-loop", args.backend)
-    cost = build_demonstration_cost(demo, conds, args.stage, backend=args.backend, scene=_scene(args),
-                                    executor=args.executor, workers=args.workers,
+    demo, backend = resolve_demonstration(args.demonstration or "closed-loop", args.backend)
+    cost = build_demonstration_cost(demo, conds, args.stage, backend=backend, scene=_scene(args),
+                                    executor=args.executor, workers=args.workers, address=args.address,
                                     progress=Progress("demonstration runs"))
     cost.save(args.out)
     print(f"wrote {args.out}: {cost.references.shape[0]} reference trajectories of "
@@ -103,7 +105,14 @@ def cmd_cost(args) -> int:
     return 0
 
 
-THESIS_TABLE_3_1 = {"open-loop": 38, "closed-loop": 77}   # stage 1, successes out of 100
+THESIS_TABLE_3_1 = {"open-loop": 38, "closed-loop": 77}   # Drake, stage 1, the thesis's 100 conditions
+
+
+def _thesis_row(demo, res, stage) -> int | None:
+    """The thesis's Table 3.1 figure beside a row, only where it compares: its demonstration's kind, stage 1,
+    all 100 of the benchmark set (the thesis's own 100 conditions are not ours, but play the same role)."""
+    builtin = demo.name in (f"{res.backend}-open-loop", f"{res.backend}-closed-loop")
+    return THESIS_TABLE_3_1.get(demo.kind) if builtin and str(stage) == "1" and res.conditions == "benchmark" else None
 
 
 def cmd_benchmark(args) -> int:
@@ -114,22 +123,23 @@ def cmd_benchmark(args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rows = []
-    ex = make_executor(args.executor, args.workers, args.backend, scene, args.address)
+    _, backend = resolve_demonstration(args.policy[0], args.backend)
+    ex = make_executor(args.executor, args.workers, backend, scene, args.address)
     try:
         for spec in args.policy:
-            demo = Demonstration.resolve(spec, args.backend)
+            demo, _ = resolve_demonstration(spec, backend)
             print(f"{demo.name} ({demo.kind}, {len(demo.policy(args.stage))} moves), stage {args.stage}, "
                   f"conditions {args.conditions}, {ex.name} executor with {ex.workers} workers", flush=True)
-            res = evaluate(demo, args.conditions, stage=args.stage, executor=ex, backend=args.backend,
+            res = evaluate(demo, args.conditions, stage=args.stage, executor=ex, backend=backend,
                            progress=Progress())
             stem = out / f"{demo.name}-stage{args.stage}-{res.conditions.replace(':', '').replace('[', '').replace(']', '')}"
             res.to_json(stem.with_suffix(".json"))
             res.to_csv(stem.with_suffix(".csv"))
-            rows.append((res, THESIS_TABLE_3_1.get(demo.kind) if str(args.stage) == "1" else None))
+            rows.append((res, _thesis_row(demo, res, args.stage)))
             print(f"  wrote {stem}.json and .csv", flush=True)
     finally:
         ex.close()
-    table = _table(rows, args)
+    table = _table(rows, args, backend)
     (out / "table.md").write_text(table + "\n")
     print("\n" + table)
     return 0
@@ -137,13 +147,14 @@ def cmd_benchmark(args) -> int:
 
 def cmd_search(args) -> int:
     from pathlib import Path
-    from lacectl.search import CMAPolicySearch, SearchConfig
+    from lacectl.search import CMAPolicySearch, SearchConfig, recorded_backend
     config = SearchConfig(sigma0=args.sigma0, popsize=args.popsize, elitist=not args.no_elitist, seed=args.seed,
                           generations=args.generations, max_evaluations=args.max_evaluations,
                           max_wall_time=args.max_wall_time)
     search = CMAPolicySearch(args.policy, stage=args.stage, samples=args.samples, conditions=args.fixed_conditions,
                              failure_penalty=args.penalty, executor=args.executor, workers=args.workers,
-                             backend=args.backend, scene=_scene(args), address=args.address, config=config,
+                             backend=args.backend or (recorded_backend(args.out) if args.resume else None),
+                             scene=_scene(args), address=args.address, config=config,
                              out=args.out)
     print(f"CMA-ES on {search.demo.name} ({search.policy.kind}, {search.policy.vector.size} parameters), "
           f"stage {args.stage}, {args.samples if args.fixed_conditions is None else args.fixed_conditions} "
@@ -161,7 +172,8 @@ def cmd_dataset(args) -> int:
     from lacectl.run.progress import Progress
     d = generate_dataset(args.out, args.demonstration, stage=args.stage, episodes=args.episodes, seed=args.seed,
                          action_range=args.action_range, cost_samples=args.cost_samples, executor=args.executor,
-                         workers=args.workers, backend=args.backend, progress=Progress())
+                         workers=args.workers, backend=args.backend, scene=_scene(args), address=args.address,
+                         progress=Progress())
     print(f"wrote {args.out}: {d.episodes} episodes of {d.horizon} moves ({int(d.success.sum())} successful, "
           f"{int(d.usable.sum())} usable), {d.references.shape[0]} cost references")
     return 0
@@ -202,8 +214,12 @@ def cmd_plot(args) -> int:
         from lacectl.plots import plot_predicted_vs_true
         data = AISDataset.load(args.data)
         mpc = AISMPC.from_checkpoint(args.models[0], horizon=data.horizon, demonstration=data.meta["demonstration"])
-        cond = load_condition_set(args.conditions)[args.condition]
-        ex = make_executor(args.executor, args.workers)
+        _, conds = resolve_conditions(args.conditions)
+        if not 0 <= args.condition < len(conds):
+            raise ConfigError(f"--condition {args.condition}: the {args.conditions} set has conditions 0 to "
+                              f"{len(conds) - 1}")
+        cond = conds[args.condition]
+        ex = make_executor(args.executor, args.workers, data.meta.get("backend") or "pybullet", address=args.address)
         try:
             d = predicted_vs_true(mpc, cond, data.cost, ex, n=args.n, seed=args.seed)
         finally:
@@ -230,10 +246,10 @@ def cmd_plot(args) -> int:
     return 0
 
 
-def _table(rows, args) -> str:
-    head = (f"Successes out of N (thesis Table 3.1 analog): backend {args.backend}, stage {args.stage}, "
+def _table(rows, args, backend) -> str:
+    head = (f"Successes out of N (thesis Table 3.1 analog): backend {backend}, stage {args.stage}, "
             f"conditions {args.conditions}\n\n")
-    lines = ["| Parameterization | Policy | Successes | Thesis | Mean final cost | Episodes/s | Most common failure |",
+    lines = ["| Parameterization | Policy | Successes | Thesis (Drake) | Mean final cost | Episodes/s | Most common failure |",
              "|---|---|---|---|---|---|---|"]
     for res, thesis in rows:
         s = res.summary()
@@ -261,21 +277,29 @@ def _executor_options(p):
     p.add_argument("--address", default=None, help="a running Ray cluster's address (with --executor ray)")
 
 
+BACKEND_HELP = ("physics backend (default: the one the demonstration, dataset or checkpoint records, else "
+                f"pybullet); installed: {', '.join(available_backends())}")
+
+
+CONDITIONS_HELP = ("condition set: benchmark, heldout, a YAML file (lacectl.write_condition_set writes one), "
+                   "N (the first N of the benchmark) or sample:N:SEED (N fresh draws from SEED)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="lacectl", description="Robotic shoe tying: simulate, evaluate, optimize.")
     sub = ap.add_subparsers(dest="command", required=True)
     d = sub.add_parser("demo", help="run the human demonstration and print each move")
-    d.add_argument("--backend", default="pybullet", help=f"physics backend ({', '.join(available_backends())})")
+    d.add_argument("--backend", default=None, help=BACKEND_HELP)
     d.add_argument("--stage", type=_stage, default="all", help="1 (lift both laces) or all")
     d.add_argument("--condition", type=int, default=None, help="index into the condition set (default: nominal)")
-    d.add_argument("--conditions", default="benchmark", help="condition set: benchmark, heldout or a YAML file")
+    d.add_argument("--conditions", default="benchmark", help=CONDITIONS_HELP)
     d.add_argument("--demonstration", default=None, help="built-in name or YAML file")
     d.add_argument("--scene", default=None, help="scene YAML file (default: built-in defaults)")
     d.add_argument("--render", default=None, metavar="DIR", help="write PNG frames and demo.gif into DIR")
     d.add_argument("--frame-every", type=float, default=0.2, help="sim seconds between frames")
     d.set_defaults(func=cmd_demo)
     c = sub.add_parser("cost", help="build the demonstration cost (eq. 4.1) from successful demonstration runs")
-    c.add_argument("--backend", default="pybullet")
+    c.add_argument("--backend", default=None, help=BACKEND_HELP)
     c.add_argument("--stage", type=_stage, default=1)
     c.add_argument("--samples", type=int, default=30, help="sampled initial conditions to run, besides the nominal one")
     c.add_argument("--seed", type=int, default=0)
@@ -288,9 +312,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--policy", nargs="+", default=["open-loop", "closed-loop"],
                    help="open-loop, closed-loop, a built-in demonstration name or a YAML file (several: one row each)")
     b.add_argument("--stage", type=_stage, default=1, help="1 (lift both laces) or all")
-    b.add_argument("--conditions", default="benchmark", help="benchmark, heldout, a YAML file, or N (the first N "
-                   "of the benchmark)")
-    b.add_argument("--backend", default="pybullet")
+    b.add_argument("--conditions", default="benchmark", help=CONDITIONS_HELP)
+    b.add_argument("--backend", default=None, help=BACKEND_HELP)
     b.add_argument("--scene", default=None)
     b.add_argument("--out", default="benchmark-results", help="folder for the JSON, CSV and table files")
     _executor_options(b)
@@ -299,7 +322,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--policy", default="open-loop", help="open-loop, closed-loop, a demonstration name or file")
     s.add_argument("--stage", type=_stage, default=1)
     s.add_argument("--samples", type=int, default=4, help="initial conditions per candidate, fresh each generation")
-    s.add_argument("--fixed-conditions", default=None, help="a fixed training set instead (name, file or N)")
+    s.add_argument("--fixed-conditions", default=None, help="a fixed training set instead; " + CONDITIONS_HELP)
     s.add_argument("--generations", type=int, default=10)
     s.add_argument("--max-evaluations", type=int, default=None, help="stop after this many episodes")
     s.add_argument("--max-wall-time", type=float, default=None, help="stop after this many seconds")
@@ -308,7 +331,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--no-elitist", action="store_true", help="plain (mu/mu_w, lambda) selection")
     s.add_argument("--penalty", type=float, default=0.0, help="added to the fitness per failed episode")
     s.add_argument("--seed", type=int, default=0)
-    s.add_argument("--backend", default="pybullet")
+    s.add_argument("--backend", default=None, help=BACKEND_HELP)
     s.add_argument("--scene", default=None)
     s.add_argument("--out", default="search", help="folder for checkpoint, history, plot and best policy")
     s.add_argument("--resume", action="store_true", help="continue the search checkpointed in --out")
@@ -322,7 +345,8 @@ def build_parser() -> argparse.ArgumentParser:
     ds.add_argument("--seed", type=int, default=0)
     ds.add_argument("--action-range", type=float, default=0.01, help="moves drawn within this of the demonstration's [m]")
     ds.add_argument("--cost-samples", type=int, default=30, help="sampled conditions for the cost's references")
-    ds.add_argument("--backend", default="pybullet")
+    ds.add_argument("--backend", default=None, help=BACKEND_HELP)
+    ds.add_argument("--scene", default=None)
     ds.add_argument("--out", default="ais-dataset.npz", help="the dataset file; rerun to resume")
     _executor_options(ds)
     ds.set_defaults(func=cmd_dataset)
@@ -347,7 +371,7 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--data", default="ais-dataset.npz")
     pl.add_argument("--models", nargs="+", default=["ais-model"], help="model folders or best.pt files")
     pl.add_argument("--results", nargs="+", default=[], help="costs: evaluation JSON files with step costs")
-    pl.add_argument("--conditions", default="heldout", help="predicted: the condition set")
+    pl.add_argument("--conditions", default="heldout", help="predicted: " + CONDITIONS_HELP)
     pl.add_argument("--condition", type=int, default=0, help="predicted: which condition")
     pl.add_argument("--n", type=int, default=100, help="predicted: random move sequences")
     pl.add_argument("--seed", type=int, default=0)

@@ -178,7 +178,6 @@ class CMASearch:
             self.save()
         while not (why := self.stop_reason()):
             self.step(progress)
-        self.stopped = why
         if progress:
             progress(f"stopped after {why}; best fitness {self.best_f:.6g}")
         return self
@@ -252,6 +251,17 @@ class CMASearch:
         return save(fig, path)
 
 
+def recorded_backend(out) -> str | None:
+    """The backend a search in folder `out` ran on, from its history.json (plain JSON); None if none."""
+    path = Path(out) / "history.json"
+    if not path.is_file():
+        return None
+    try:
+        return json.loads(path.read_text()).get("fingerprint", {}).get("backend")
+    except (json.JSONDecodeError, AttributeError, UnicodeDecodeError) as e:
+        raise CheckpointError(f"{path}: not a search history ({type(e).__name__}: {e})") from e
+
+
 class CMAPolicySearch(CMASearch):
     """CMA-ES over a demonstration's policy vector, for robustness over initial conditions (thesis 4.2).
 
@@ -262,13 +272,16 @@ class CMAPolicySearch(CMASearch):
 
     def __init__(self, demonstration="open-loop", *, stage=1, samples: int = 4, conditions=None,
                  failure_penalty: float = 0.0, cost="default", executor="process", workers=None,
-                 backend: str = "pybullet", scene=None, address=None, config: SearchConfig | None = None,
+                 backend: str | None = None, scene=None, address=None, config: SearchConfig | None = None,
                  out=None):
-        from lacectl.controllers.demonstration import Demonstration
+        from lacectl.controllers.demonstration import resolve_demonstration
+        from lacectl.run.executors import make_executor
         from lacectl.task.conditions import resolve_conditions
         from lacectl.task.cost import DemonstrationCost
-        from lacectl.run.executors import make_executor
-        self.demo = Demonstration.resolve(demonstration, backend)
+        recorded = {"executor": getattr(executor, "backend", ""),
+                    "cost": cost.meta.get("backend", "") if isinstance(cost, DemonstrationCost) else ""}
+        self.demo, backend = resolve_demonstration(demonstration, backend, **recorded)
+        self.backend = backend
         self.stage = stage
         self.task = self.demo.task(stage)
         self.policy = self.demo.policy(stage)

@@ -61,8 +61,9 @@ def test_benchmark_command_writes_results_and_the_table(tmp_path, capsys):
     out = tmp_path / "bench"
     assert main(["benchmark", "--conditions", "2", "--workers", "2", "--out", str(out)]) == 0
     table = capsys.readouterr().out
-    assert "| open-loop | pybullet-open-loop | 0 / 2 | 38 / 100 |" in table
-    assert "| closed-loop | pybullet-closed-loop | 2 / 2 | 77 / 100 |" in table
+    # the thesis's Drake figures stand only beside the whole benchmark set at stage 1, not 2 conditions
+    assert "| open-loop | pybullet-open-loop | 0 / 2 | - |" in table
+    assert "| closed-loop | pybullet-closed-loop | 2 / 2 | - |" in table and "Thesis (Drake)" in table
     res = Results.from_json(out / "pybullet-closed-loop-stage1-benchmark2.json")
     assert res.successes() == 2 and res.workers == 2
     assert (out / "pybullet-open-loop-stage1-benchmark2.csv").read_text().count("does not touch") == 2
@@ -83,3 +84,16 @@ def test_search_command_checkpoints_resumes_and_its_best_policy_benchmarks(tmp_p
     assert main(["benchmark", "--policy", str(out / "best.yaml"), "--conditions", "1", "--executor", "serial",
                  "--out", str(tmp_path / "bench")]) == 0
     assert "pybullet-closed-loop-cma-best" in capsys.readouterr().out
+
+
+def test_the_thesis_figure_stands_only_beside_its_own_setting():
+    from lacectl.cli import _thesis_row
+    from lacectl.controllers.demonstration import Demonstration
+    from lacectl.run.evaluation import Results
+    demo = Demonstration.load("pybullet-closed-loop")
+    res = lambda conds: Results(demo.name, demo.kind, "1", conds, "pybullet", "serial", 1, 0.0)  # noqa: E731
+    assert _thesis_row(demo, res("benchmark"), 1) == 77
+    assert _thesis_row(demo, res("heldout"), 1) is None
+    assert _thesis_row(demo, res("benchmark[:2]"), 1) is None
+    assert _thesis_row(demo, res("benchmark"), "all") is None
+    assert _thesis_row(demo.with_policy(demo.full_policy, name="searched"), res("benchmark"), 1) is None

@@ -19,3 +19,14 @@ def test_page_runs(page, tmp_path, monkeypatch):
             exec(compile(code, f"{page.name}[block {i}]", "exec"), env)
         except Exception as e:
             raise AssertionError(f"{page.name} block {i} failed: {e}\n{code}") from e
+
+
+def test_relative_links_point_at_files():
+    """Every relative link in README.md and docs/ names a file that exists."""
+    pages = [DOCS.parent / "README.md", *sorted(DOCS.glob("*.md"))]
+    broken = []
+    for page in pages:
+        for target in re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", page.read_text()):
+            if "://" not in target and not (page.parent / target).exists():
+                broken.append(f"{page.name} -> {target}")
+    assert not broken, broken

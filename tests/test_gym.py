@@ -4,13 +4,12 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from lacectl.envs import ENV_ID   # importing it registers lacectl/Shoe-v0
+import lacectl.envs  # noqa: F401  importing it registers lacectl/Shoe-v0
 
 
 @pytest.fixture(scope="module")
 def env():
-    assert ENV_ID == "lacectl/Shoe-v0"
-    e = gymnasium.make(ENV_ID, stage=1)
+    e = gymnasium.make("lacectl/Shoe-v0", stage=1)      # registered by name on import
     yield e
     e.close()
 

@@ -80,4 +80,8 @@ def test_a_tiny_real_search_runs_end_to_end_through_the_process_pool(tmp_path):
     assert (tmp_path / "convergence.png").stat().st_size > 10_000
     # the conditions are shared by the candidates of a generation and fresh each generation
     assert not np.array_equal(s.conditions_for(0)[0].offsets, s.conditions_for(1)[0].offsets)
-    assert np.array_equal(s.conditions_for(1)[0].offsets, s.conditions_for(1)[0].offsets)   # drawn from the seed
+    # drawn from the seed: another search with the same seed draws them again, another seed does not
+    same, other = (CMAPolicySearch("open-loop", samples=1, executor="serial", config=SearchConfig(seed=k))
+                   for k in (1, 2))
+    assert np.array_equal(s.conditions_for(1)[0].offsets, same.conditions_for(1)[0].offsets)
+    assert not np.array_equal(s.conditions_for(1)[0].offsets, other.conditions_for(1)[0].offsets)

@@ -89,20 +89,25 @@ class AISDataset:
     @property
     def cost(self) -> DemonstrationCost:
         """The demonstration cost (eq. 5.1) the labels c were computed with."""
-        return DemonstrationCost(self.references)
+        return DemonstrationCost(self.references, {"backend": self.meta.get("backend", ""),
+                                                   **self.meta.get("cost_meta", {})})
 
 
 def generate_dataset(out, demonstration=None, *, stage=1, episodes: int = 400,
                      seed: int = 0, action_range: float = 0.01, cost: DemonstrationCost | None = None,
                      cost_samples: int = 30, cost_seed: int = 20210603, executor="process", workers=None,
-                     backend: str = "pybullet", chunk: int = 20, progress=None) -> AISDataset:
+                     backend: str | None = None, scene=None, address=None, chunk: int = 20,
+                     progress=None) -> AISDataset:
     """Generate (or resume) the dataset at `out`; chunks of `chunk` episodes are saved as they finish.
 
-    demonstration: an open-loop one, by default the backend's stage 1 in 7 sparse moves."""
-    from lacectl.controllers.demonstration import Demonstration
+    demonstration: an open-loop one, by default the backend's stage 1 in 7 sparse moves. backend:
+    default the one the demonstration, executor or cost records (and a resumed file must agree)."""
+    from lacectl.controllers.demonstration import resolve_demonstration
     from lacectl.run.evaluation import build_demonstration_cost, run_jobs
     out = Path(out)
-    demo = Demonstration.resolve(demonstration or f"{backend}-open-loop-sparse7", backend)
+    recorded = {"executor": getattr(executor, "backend", ""),
+                "cost": cost.meta.get("backend", "") if cost is not None else ""}
+    demo, backend = resolve_demonstration(demonstration or "open-loop-sparse7", backend, **recorded)
     policy = demo.policy(stage)
     T = len(policy)
     if int(episodes) != episodes or episodes < 1:
@@ -116,7 +121,7 @@ def generate_dataset(out, demonstration=None, *, stage=1, episodes: int = 400,
             "episodes_requested": int(episodes), "cost_samples": cost_samples, "cost_seed": cost_seed}
     partial = out.with_name(out.name + ".partial.npz")
     owned = isinstance(executor, str)
-    ex = make_executor(executor, workers, backend) if owned else executor
+    ex = make_executor(executor, workers, backend, scene, address) if owned else executor
     try:
         if partial.exists() or out.exists():
             done = AISDataset.load(partial if partial.exists() else out,

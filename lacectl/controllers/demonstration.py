@@ -16,10 +16,11 @@ import yaml
 
 from lacectl.errors import ConfigError, FileFormatError
 from lacectl.controllers.policies import ClosedLoopPolicy, OpenLoopPolicy, ParametricPolicy
+from lacectl.sim.backends import agreed_backend
 from lacectl.task.task import STAGES, Task
 
 KINDS = {"open-loop": OpenLoopPolicy, "closed-loop": ClosedLoopPolicy}
-ALIASES = ("open-loop", "closed-loop")     # a backend's own demonstrations: '<backend>-open-loop', ...
+ALIASES = ("open-loop", "closed-loop", "open-loop-sparse7")   # a backend's own: "<backend>-open-loop", ...
 
 
 def _named(name: str) -> Path:
@@ -65,15 +66,6 @@ class Demonstration:
     @property
     def kind(self) -> str:
         return self.full_policy.kind
-
-    @classmethod
-    def resolve(cls, policy, backend: str) -> "Demonstration":
-        """'open-loop' / 'closed-loop' (the backend's own), a built-in name or YAML file, or a Demonstration."""
-        if isinstance(policy, Demonstration):
-            return policy
-        if isinstance(policy, str):
-            return cls.load(f"{backend}-{policy}" if policy in ALIASES else policy)
-        raise TypeError(f"policy = {policy!r}: expected a Demonstration, 'open-loop', 'closed-loop' or a file")
 
     @classmethod
     def load(cls, name_or_path: str = "pybullet-open-loop") -> "Demonstration":
@@ -123,3 +115,19 @@ class Demonstration:
     def policy(self, stage: int | str = "all") -> ParametricPolicy:
         """The moves up to the end of `stage`."""
         return self.full_policy.truncated(max(self.stage_ends(stage).values()))
+
+
+def resolve_demonstration(policy, backend: str | None = None, **recorded) -> tuple[Demonstration, str]:
+    """The demonstration `policy` names, and the backend to run it on.
+
+    policy: 'open-loop' / 'closed-loop' (the backend's own), a built-in name or YAML file, or a
+    Demonstration. backend: the one asked for, else the one the demonstration (or `recorded`, e.g.
+    executor='mujoco') records, else the default; a demonstration recorded on another backend than
+    the one asked for is a BackendMismatchError.
+    """
+    if isinstance(policy, str):
+        policy = Demonstration.load(f"{agreed_backend(backend, **recorded)}-{policy}" if policy in ALIASES
+                                    else policy)
+    if not isinstance(policy, Demonstration):
+        raise TypeError(f"policy = {policy!r}: expected a Demonstration, 'open-loop', 'closed-loop' or a file")
+    return policy, agreed_backend(backend, demonstration=policy.backend, **recorded)

@@ -24,7 +24,7 @@ except ImportError as e:
 import numpy as np
 from gymnasium import spaces
 
-from lacectl.controllers.demonstration import Demonstration
+from lacectl.controllers.demonstration import resolve_demonstration
 from lacectl.controllers.policies import OpenLoopPolicy
 from lacectl.errors import ConfigError, MoveError
 from lacectl.run.rollout import EpisodeLoop
@@ -42,13 +42,13 @@ OBS_BOUND = 10.0         # m; y is clipped to it (only a blown-up simulation rea
 class ShoeEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
 
-    def __init__(self, backend: str = "pybullet", stage: int | str = 1, scene: SceneConfig | None = None,
+    def __init__(self, backend: str | None = None, stage: int | str = 1, scene: SceneConfig | None = None,
                  demonstration: str | None = None, cost="default", render_mode: str | None = None):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ConfigError(f"render_mode = {render_mode!r}: expected None or one of {self.metadata['render_modes']}")
         self.render_mode = render_mode
+        demo, backend = resolve_demonstration(demonstration or "open-loop", backend)
         self.system = make_system(backend, scene or SceneConfig())
-        demo = Demonstration.resolve(demonstration or "open-loop", backend)
         cost = DemonstrationCost.shipped(backend, stage) if isinstance(cost, str) else cost
         self.task = demo.task(stage, cost)
         self.loop = EpisodeLoop(self.system, self.task)

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lacectl.controllers.demonstration import Demonstration
+from lacectl.controllers.demonstration import Demonstration, resolve_demonstration
 from lacectl.errors import ConfigError
 from lacectl.run.executors import Job, make_executor
 from lacectl.sim.backends import agreed_backend
@@ -143,18 +143,15 @@ def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = Non
     progress(done, total, successes, elapsed_s) is called per episode.
     """
     recorded = {"executor": getattr(executor, "backend", ""),
-                "demonstration": getattr(policy, "backend", "") if isinstance(policy, (Demonstration, str)) else "",
                 "cost": cost.meta.get("backend", "") if isinstance(cost, DemonstrationCost) else ""}
     if isinstance(policy, (Demonstration, str)):
-        demo = Demonstration.resolve(policy, agreed_backend(backend, **{k: v for k, v in recorded.items() if v}))
-        recorded["demonstration"] = demo.backend
+        demo, backend = resolve_demonstration(policy, backend, **recorded)
         task = task or demo.task(stage)
         pol, label, kind = demo.policy(stage), demo.name, demo.kind
     else:
         pol, label, kind = policy, getattr(policy, "name", type(policy).__name__), getattr(policy, "kind", "")
         task = task or Task.for_policy(policy)
-        recorded["policy"] = getattr(policy, "backend", "")
-    backend = agreed_backend(backend, **recorded)
+        backend = agreed_backend(backend, policy=getattr(policy, "backend", ""), **recorded)
     set_name, conds = resolve_conditions(conditions)
     if isinstance(cost, str):
         if cost != "default":
