@@ -1,4 +1,3 @@
-from lacectl.task.task import Task
 """evaluate(): the same results from every executor, workers reused, and no result lost to a dead worker."""
 import os
 import sys
@@ -10,6 +9,7 @@ from lacectl import LacectlError, Demonstration
 from lacectl.run.evaluation import Results, evaluate
 from lacectl.task.conditions import resolve_conditions
 from lacectl.run.executors import ProcessExecutor, SerialExecutor, make_executor
+from lacectl.task.task import Task
 
 N = 3   # the first three benchmark conditions: open loop fails all three, closed loop passes all
 
@@ -104,3 +104,41 @@ def test_bad_arguments_are_clear_errors(closed):
         ProcessExecutor(workers=0, backend="pybullet")
     with pytest.raises(LacectlError, match="built-ins"):
         evaluate("half-hitch", 1)
+
+
+BAD_SCENE = {"sim": {"timestep": 0.003}}   # not a whole number of steps per 5 ms control update
+
+
+def test_a_worker_that_cannot_build_its_system_raises_that_error(closed):
+    from lacectl import SceneConfig
+    from lacectl.errors import ConfigError
+    with ProcessExecutor(workers=2, backend="pybullet", scene=SceneConfig.from_dict(BAD_SCENE)) as ex:
+        with pytest.raises(ConfigError, match=r"scene.sim.timestep = 0.003: controller.update_period"):
+            evaluate(closed, 2, executor=ex)
+
+
+def test_a_worker_killed_before_it_was_ready_is_a_clear_error(closed, monkeypatch):
+    import signal
+    from lacectl.errors import WorkerError
+    from lacectl.run import executors
+
+    class KilledAtBirth(executors._Process):
+        def __init__(self, *args):
+            super().__init__(*args)
+            os.kill(self.process.pid, signal.SIGKILL)    # a real process, killed before it reports ready
+
+    monkeypatch.setattr(executors, "_Process", KilledAtBirth)
+    with ProcessExecutor(workers=1, backend="pybullet") as ex:
+        with pytest.raises(WorkerError, match=r"pybullet worker exited \(code -9\) before it was ready"):
+            evaluate(closed, 1, executor=ex)
+
+
+def test_ray_raises_a_worker_build_error_as_itself(closed):
+    ray = pytest.importorskip("ray")
+    from lacectl import SceneConfig
+    from lacectl.errors import ConfigError
+    try:
+        with pytest.raises(ConfigError, match=r"scene.sim.timestep = 0.003"):
+            evaluate(closed, 1, executor="ray", workers=1, scene=SceneConfig.from_dict(BAD_SCENE))
+    finally:
+        ray.shutdown()

@@ -1,13 +1,12 @@
 """What is particular to the MuJoCo backend (the shared behaviour is in tests/conformance/)."""
 import mujoco
 import numpy as np
-
-from lacectl.task.task import Task
 import pytest
 
 import lacectl
 from lacectl import ConfigError, Move, SceneConfig
 from lacectl.run.rollout import rollout
+from lacectl.task.task import Task
 
 
 def test_the_model_is_built_from_the_scene():

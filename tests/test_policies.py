@@ -1,11 +1,10 @@
 """Both parameterizations: flat vectors that round-trip, clear errors, and how their targets react to the laces."""
 import numpy as np
-
-from lacectl.task.task import Task
 import pytest
 
 import lacectl
 from lacectl import ClosedLoopPolicy, Demonstration, InitialCondition, OpenLoopPolicy, PolicyError
+from lacectl.task.task import Task
 
 
 @pytest.fixture(scope="module")

@@ -20,6 +20,21 @@ MAX_DISPLACEMENT = 0.5  # m per axis and move: larger is surely a typo
 MAX_WIDTH_CHANGE = 0.2  # m per move
 
 
+def _real_array(value, shapes: tuple, what: str, error) -> np.ndarray:
+    """`value` as a float array of one of `shapes` (the first is kept), finite and real, or `error`."""
+    if np.iscomplexobj(value):
+        raise error(f"{what}: complex entries {np.asarray(value).tolist()}; expected real numbers")
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as e:
+        raise error(f"{what}: not an array of numbers ({e})") from None
+    if a.shape not in shapes:
+        raise error(f"{what}: expected shape {' or '.join(map(str, shapes))}, got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise error(f"{what}: non-finite entries {a.tolist()}")
+    return a.reshape(shapes[0])
+
+
 @dataclass(frozen=True)
 class Move:
     """Per arm (dx, dy, dz, dw): `array` has shape (2, 4), rows left and right."""
@@ -27,13 +42,7 @@ class Move:
     name: str = ""
 
     def __post_init__(self):
-        a = np.asarray(self.array, dtype=float)
-        if a.shape == (8,):
-            a = a.reshape(2, 4)
-        if a.shape != (2, 4):
-            raise MoveError(f"move {self.name!r}: expected shape (2, 4) or (8,), got {np.shape(self.array)}")
-        if not np.all(np.isfinite(a)):
-            raise MoveError(f"move {self.name!r}: non-finite entries {a.tolist()}")
+        a = _real_array(self.array, ((2, 4), (8,)), f"move {self.name!r}", MoveError)
         bad = np.abs(a[:, :3]) > MAX_DISPLACEMENT
         if bad.any():
             arm, axis = np.argwhere(bad)[0]
@@ -68,11 +77,7 @@ class InitialCondition:
     label: str = ""
 
     def __post_init__(self):
-        a = np.asarray(self.offsets, dtype=float)
-        if a.shape != (2, 6):
-            raise ConfigError(f"initial condition {self.label!r}: expected shape (2, 6), got {a.shape}")
-        if not np.all(np.isfinite(a)):
-            raise ConfigError(f"initial condition {self.label!r}: non-finite offsets {a.tolist()}")
+        a = _real_array(self.offsets, ((2, 6),), f"initial condition {self.label!r}", ConfigError)
         a.setflags(write=False)
         object.__setattr__(self, "offsets", a)
 

@@ -3,8 +3,6 @@
 Parametrized over `lacectl.available_backends()`; see docs/writing-a-backend.md.
 """
 import numpy as np
-
-from lacectl.task.task import Task
 import pytest
 
 import lacectl
@@ -13,6 +11,7 @@ from lacectl.sim.lace_geometry import KEYPOINT_SPACING
 from lacectl.errors import MoveError
 from lacectl.run.rollout import rollout
 from lacectl.sim.system import ShoeSystem, SystemInfo
+from lacectl.task.task import Task
 
 
 def arc_spacing(keypoints):
