@@ -1,4 +1,4 @@
-"""AIS-MPC (thesis 5.6): the learned model as CasADi functions, and eq. 5.13 as a QP solved by OSQP.
+"""AIS-MPC (thesis 5.6): the learned model as numpy arrays and CasADi functions, and eq. 5.13 as a QP.
 
 At move t, with z_1 = sigma(y_t, t) and the shrinking horizon h = min(T, t + H)
 (m = h - t moves planned, non-receding as in the thesis):
@@ -11,17 +11,20 @@ with box bounds: z_{i+1} = A^i z_1 + Phi_i U. Its Hessian for each m and the
 map from z_1 to its gradient are computed once. The moves are scaled,
 v = (u - u_bar) / du, so the solver sees a well-conditioned box [-1, 1].
 
-Solvers (`solver=`):
+Solvers (`solver=`, one class each in lacectl.controllers.qp, built once per LatentQP):
 - "osqp" (default): OSQP set up once per planned-move count m (H setups, at
-  construction); each move updates q and the bounds in place and solves. No
-  setup or factorization per move.
+  construction); each move updates q and the bounds in place and solves, then an
+  exact active-set step finishes from OSQP's answer (OSQP's own tolerance is loose
+  against these ill-conditioned problems; see lacectl.controllers.qp). Imports
+  neither CasADi nor qpsolvers.
 - "casadi-osqp": the same QP through CasADi's conic interface. It is built once,
   but each call hands over the Hessian again and OSQP refactors it; measured
   about 5x slower than "osqp" (benchmarks/mpc.py), which is why it is not the default.
 - "ipopt": CasADi's nlpsol with IPOPT, a general NLP solver, for comparison.
-- "qpsolvers:<name>": qpsolvers.solve_qp with a new setup each call. A solve that does not report success is never used silently:
-the step's info records the status, and the policy falls back to the
-demonstration's move.
+- "qpsolvers:<name>": qpsolvers.solve_qp with a new setup each call.
+
+A solve that does not report success is never used silently: the step's info
+records the status, and the policy falls back to the demonstration's move.
 """
 from __future__ import annotations
 
@@ -30,6 +33,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from lacectl.controllers.qp import QPSolver, make_solver
+from lacectl.errors import ConfigError, FileFormatError
 from lacectl.sim.spec import ACT_DIM
 
 
@@ -51,6 +56,30 @@ class ExportedAIS:
         d = lambda t: t.detach().cpu().double().numpy()
         return cls([(d(m.weight), d(m.bias)) for m in lin], d(model.y_mean), d(model.y_std),
                    model.config.horizon, d(model.A), d(model.B), d(model.C))
+
+    @classmethod
+    def from_checkpoint(cls, ckpt: dict) -> "ExportedAIS":
+        """From a checkpoint's contents (lacectl.files.read_model), without building the torch model.
+
+        The state_dict holds the encoder's Linear layers as encoder.{i}.weight / .bias (ReLUs
+        between them), A, B, L (C = L L^T) and the y_mean / y_std buffers; config["horizon"] is T.
+        The arrays are the same, bit for bit, as from_model(AISModel.from_checkpoint(ckpt)).
+        """
+        try:
+            sd, config = ckpt["state_dict"], ckpt["config"]
+            layers = sorted(int(k.split(".")[1]) for k in sd if k.startswith("encoder.") and k.endswith(".weight"))
+            d = lambda t: t.detach().cpu().double().numpy()
+            weights = [(d(sd[f"encoder.{i}.weight"]), d(sd[f"encoder.{i}.bias"])) for i in layers]
+            L = sd["L"]
+            arrays = [d(sd["y_mean"]), d(sd["y_std"]), int(config["horizon"]), d(sd["A"]), d(sd["B"]), d(L @ L.T)]
+            hidden = config.get("hidden")
+        except (KeyError, TypeError, AttributeError, IndexError, ValueError) as e:
+            raise FileFormatError(f"checkpoint: not an AIS model (state_dict with encoder.*, A, B, L, y_mean, "
+                                  f"y_std and a config with horizon): {type(e).__name__}: {e}") from e
+        if not weights or (hidden is not None and len(weights) != len(hidden) + 1):
+            raise FileFormatError(f"checkpoint: {len(weights)} encoder layers, expected {len(hidden or []) + 1} "
+                                  f"(config hidden = {hidden!r})")
+        return cls(weights, *arrays)
 
     @property
     def latent(self) -> int:
@@ -99,7 +128,11 @@ class SolveInfo:
 
 
 class LatentQP:
-    """Eq. 5.13 for one model, horizon and reference moves: condensed once, solved per move."""
+    """Eq. 5.13 for one model, horizon and reference moves: condensed once, solved per move.
+
+    The solver (`solver`, `solver_options`: lacectl.controllers.qp.make_solver) is built once, at
+    construction; a pickled copy leaves it behind and builds its own at its first solve.
+    """
 
     def __init__(self, ais: ExportedAIS, u_bar: np.ndarray, horizon: int, du: float = 0.01, u_max: float = 0.3,
                  solver: str = "osqp", solver_options: dict | None = None):
@@ -121,48 +154,30 @@ class LatentQP:
         powers = [np.eye(n)]
         for _ in range(H):
             powers.append(A @ powers[-1])
-        self.N = [powers[i] for i in range(1, H + 1)]                        # z_1 -> z_{i+1}
-        self.Phi = [np.hstack([powers[i - 1 - j] @ B if j < i else np.zeros((n, k)) for j in range(H)])
-                    for i in range(1, H + 1)]                                # U -> z_{i+1}
-        self.hess, self.grad_z, self.grad_u = {}, {}, {}
+        N = [powers[i] for i in range(1, H + 1)]                             # z_1 -> z_{i+1}
+        Phi = [np.hstack([powers[i - 1 - j] @ B if j < i else np.zeros((n, k)) for j in range(H)])
+               for i in range(1, H + 1)]                                     # U -> z_{i+1}
+        self.hess, self.grad_z = {}, {}
         for m in range(1, H + 1):
-            P = sum(Ph.T @ C @ Ph for Ph in self.Phi[:m])
+            P = sum(Ph.T @ C @ Ph for Ph in Phi[:m])
             self.hess[m] = 2 * P
-            self.grad_z[m] = 2 * sum(Ph.T @ C @ Nm for Ph, Nm in zip(self.Phi[:m], self.N[:m]))
+            self.grad_z[m] = 2 * sum(Ph.T @ C @ Nm for Ph, Nm in zip(Phi[:m], N[:m]))
         self.solver = solver
-        self._build(solver_options or {})
+        self.solver_options = dict(solver_options or {})
+        self._qp_solver = None
+        self._qp_solver = self.qp_solver           # built (and an unknown name refused) now, once
 
-    def _build(self, opts):
-        import casadi as ca
-        nv = self.H * self.k
-        hs = ca.Sparsity.dense(nv, nv)
-        if self.solver == "osqp":
-            import osqp
-            import scipy.sparse as sparse
-            self._osqp = {}
-            for m in range(1, self.H + 1):
-                s = osqp.OSQP()   # the bounds and q given here are placeholders, set at every solve
-                s.setup(sparse.csc_matrix(np.triu(self.hess[m] * self.du ** 2)), np.zeros(nv),
-                        sparse.identity(nv, format="csc"), -np.ones(nv), np.ones(nv), **{"eps_abs": 1e-7, "eps_rel": 1e-7, "polishing": True, "max_iter": 20000,
-                                   "verbose": False, **opts})
-                self._osqp[m] = s
-            return
-        if self.solver == "casadi-osqp":
-            o = {"osqp": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iter": 20000, "polish": True, "verbose": False,
-                          **opts}, "error_on_fail": False, "print_time": False}
-            self._qp = ca.conic("latent_qp", "osqp", {"h": hs, "a": ca.Sparsity(0, nv)}, o)
-        elif self.solver == "ipopt":
-            v = ca.SX.sym("v", nv)
-            Hs, g = ca.SX.sym("H", nv, nv), ca.SX.sym("g", nv)
-            f = 0.5 * ca.mtimes([v.T, Hs, v]) + ca.mtimes(g.T, v)
-            o = {"ipopt": {"print_level": 0, "tol": 1e-12, "acceptable_tol": 1e-12, **opts}, "print_time": False,
-                 "error_on_fail": False}
-            self._qp = ca.nlpsol("latent_nlp", "ipopt", {"x": v, "p": ca.vertcat(ca.vec(Hs), g), "f": f}, o)
-        elif self.solver.startswith("qpsolvers"):
-            self._qp = None
-        else:
-            raise ValueError(f"solver = {self.solver!r}: expected 'osqp', 'casadi-osqp', 'ipopt' or "
-                             f"'qpsolvers:<name>'")
+    @property
+    def qp_solver(self) -> QPSolver:
+        """The solver object (lacectl.controllers.qp); rebuilt where an unpickled copy first needs it."""
+        if self._qp_solver is None:
+            S = self.du
+            self._qp_solver = make_solver(self.solver, {m: h * S * S for m, h in self.hess.items()},
+                                          self.H * self.k, self.solver_options)
+        return self._qp_solver
+
+    def __getstate__(self):            # solver objects (OSQP, CasADi) do not pickle: rebuilt where it runs
+        return {**self.__dict__, "_qp_solver": None}
 
     def problem(self, z1: np.ndarray, t: int):
         """The scaled QP at move t: minimize 1/2 v'Pv + q'v over lb <= v <= ub; and m, the moves planned."""
@@ -187,36 +202,13 @@ class LatentQP:
             return None, SolveInfo(t, "infeasible: |u| <= u_max excludes every move near the demonstration",
                                    False, 0.0, m)
         t0 = time.perf_counter()
-        v, status, ok = self._solve_scaled(P, q, lo, hi, m)
+        v, status, ok = self.qp_solver.solve(P, q, lo, hi, m)
         dt = time.perf_counter() - t0
         if ok and v is not None and np.all(np.isfinite(v)):
-            v = np.clip(v, lo, hi)         # solver tolerance, never more than ~1e-9 of a scaled unit
+            v = np.clip(v, lo, hi)         # a solver's tolerance, never more than ~1e-9 of a scaled unit
             U = (ub_flat + self.du * v).reshape(self.H, self.k)[:m]
             return U, SolveInfo(t, status, True, dt, m, self.predicted_costs(z1, U).tolist())
         return None, SolveInfo(t, status, False, dt, m)
-
-    def _solve_scaled(self, P, q, lo, hi, m):
-        import casadi as ca
-        if self.solver == "osqp":
-            s = self._osqp[m]
-            s.update(q=q, l=lo, u=hi)
-            r = s.solve(raise_error=False)
-            return r.x, str(r.info.status), r.info.status == "solved"
-        if self.solver == "casadi-osqp":
-            r = self._qp(h=ca.DM(P), g=ca.DM(q), lbx=ca.DM(lo), ubx=ca.DM(hi), a=ca.DM(0, len(q)),
-                         lba=ca.DM(0, 1), uba=ca.DM(0, 1))
-            st = self._qp.stats()
-            return np.array(r["x"]).ravel(), str(st.get("return_status", "")), bool(st.get("success"))
-        if self.solver == "ipopt":
-            r = self._qp(x0=ca.DM.zeros(len(q)), p=ca.vertcat(ca.vec(ca.DM(P)), ca.DM(q)), lbx=lo, ubx=hi)
-            st = self._qp.stats()
-            return np.array(r["x"]).ravel(), str(st.get("return_status", "")), bool(st.get("success"))
-        import qpsolvers
-        name = self.solver.split(":", 1)[1] if ":" in self.solver else "osqp"
-        kw = {"eps_abs": 1e-9, "eps_rel": 1e-9, "polishing": True, "max_iter": 20000} if name == "osqp" else {}
-        import scipy.sparse as sparse
-        v = qpsolvers.solve_qp(sparse.csc_matrix(P), q, lb=lo, ub=hi, solver=name, **kw)
-        return v, "solved" if v is not None else "failed", v is not None
 
     def predicted_costs(self, z1, U) -> np.ndarray:
         """z^T C z after each of the moves U (m, k), rolled from z1 with the linear dynamics."""
@@ -231,40 +223,68 @@ class AISMPC:
     """A policy: at each move, plan with the latent QP from sigma(y_t, t) and execute the first planned move.
 
     Usable with `rollout` and `evaluate` like any policy; `log` holds each step's SolveInfo.
+    `qp` is the LatentQP it validated and built at construction, kept for every move; a pickled
+    copy (e.g. in a worker process) rebuilds only the solver object, where it first solves.
+    `stage_ends` ({stage: moves}, default {1: the moves of u_bar}) is the task it runs in, and
+    `backend` the one its demonstration was made on ('' if unknown): `evaluate(mpc, conditions)`
+    reads both.
     """
     kind = "ais-mpc"
 
     def __init__(self, ais: ExportedAIS, u_bar: np.ndarray, horizon: int = 7, du: float = 0.01,
-                 u_max: float = 0.3, solver: str = "osqp", name: str = "ais-mpc"):
-        self.ais, self.u_bar = ais, np.asarray(u_bar, dtype=float)
-        self.horizon, self.du, self.u_max, self.solver, self.name = horizon, du, u_max, solver, name
-        self._qp = None
+                 u_max: float = 0.3, solver: str = "osqp", name: str = "ais-mpc", *,
+                 stage_ends: dict | None = None, backend: str = "", solver_options: dict | None = None):
+        self.qp = LatentQP(ais, u_bar, horizon, du, u_max, solver, solver_options)
+        self.horizon, self.name = horizon, name
+        T = len(self.qp.u_bar)
+        ends = {1: T} if stage_ends is None else dict(stage_ends)
+        if not ends or any(not isinstance(e, (int, np.integer)) or e < 1 for e in ends.values()) \
+                or max(ends.values()) != T:
+            raise ConfigError(f"stage_ends = {stage_ends!r}: expected {{stage: moves}} with the last stage "
+                              f"ending at the {T} moves of u_bar")
+        self.stage_ends = {int(s): int(e) for s, e in ends.items()}
+        self.backend = str(backend or "")
         self.log: list[SolveInfo] = []
-        LatentQP(ais, u_bar, horizon, du, u_max, solver)  # validate now, build again lazily where it runs
+
+    ais = property(lambda self: self.qp.ais, doc="The exported model (ExportedAIS).")
+    u_bar = property(lambda self: self.qp.u_bar, doc="The reference moves (T, k).")
+    du = property(lambda self: self.qp.du, doc="The trust region |u - u_bar| <= du.")
+    u_max = property(lambda self: self.qp.u_max, doc="The input bound |u| <= u_max.")
+    solver = property(lambda self: self.qp.solver, doc="The QP solver's name.")
 
     @classmethod
-    def from_checkpoint(cls, path, horizon: int = 7, demonstration: str | None = None,
-                        stage: int = 1, **options) -> "AISMPC":
-        """From a trained model (folder or best.pt); u_bar is the demonstration's moves for the stage,
-        by default those of the demonstration the model's dataset was generated around."""
-        from .ais.training import load_trained
+    def from_checkpoint(cls, path, horizon: int = 7, demonstration=None, stage: int = 1,
+                        **options) -> "AISMPC":
+        """From a trained model (a folder holding best.pt, or the file), read with lacectl.files.read_model.
+
+        u_bar is the demonstration's moves up to `stage`, by default those of the demonstration the
+        model's dataset was generated around (a name, a YAML file or a Demonstration); stage_ends and
+        backend come from that demonstration (backend: else the dataset's). Other options
+        (du, u_max, solver, solver_options, name, ...) go to AISMPC.
+        """
+        from pathlib import Path
+
         from lacectl.controllers.demonstration import Demonstration
-        model, ckpt = load_trained(path)
-        demonstration = demonstration or (ckpt.get("dataset") or {}).get("demonstration")
+        from lacectl.files import read_model
+        p = Path(path)
+        p = p / "best.pt" if p.is_dir() else p
+        ckpt = read_model(p)
+        if not isinstance(ckpt, dict):
+            raise FileFormatError(f"model {p}: not a checkpoint (a {type(ckpt).__name__}, expected a dict)")
+        dataset = ckpt.get("dataset") or {}
+        demonstration = demonstration or dataset.get("demonstration")
         if not demonstration:
-            raise ValueError(f"model {path}: its checkpoint names no dataset demonstration; pass demonstration=")
-        u_bar = Demonstration.load(demonstration).policy(stage).params.reshape(-1, ACT_DIM)
-        return cls(ExportedAIS.from_model(model), u_bar, horizon, name=options.pop("name", f"ais-mpc-H{horizon}"),
-                   **options)
-
-    def __getstate__(self):            # CasADi solvers are rebuilt where the policy runs (e.g. in a worker)
-        return {**self.__dict__, "_qp": None}
-
-    @property
-    def qp(self) -> LatentQP:
-        if self._qp is None:
-            self._qp = LatentQP(self.ais, self.u_bar, self.horizon, self.du, self.u_max, self.solver)
-        return self._qp
+            raise ConfigError(f"model {p}: its checkpoint names no dataset demonstration; pass demonstration=")
+        demo = demonstration if isinstance(demonstration, Demonstration) else Demonstration.load(demonstration)
+        u_bar = demo.policy(stage).params.reshape(-1, ACT_DIM)
+        try:
+            ais = ExportedAIS.from_checkpoint(ckpt)
+        except FileFormatError as e:
+            raise FileFormatError(f"model {p}: {e}") from e
+        options.setdefault("name", f"ais-mpc-H{horizon}")
+        options.setdefault("stage_ends", demo.stage_ends(stage))
+        options.setdefault("backend", demo.backend or dataset.get("backend", ""))
+        return cls(ais, u_bar, horizon, **options)
 
     def __len__(self):
         return len(self.u_bar)
