@@ -16,7 +16,7 @@ from pathlib import Path
 
 from lacectl.run.evaluation import evaluate
 from lacectl.run.executors import ProcessExecutor
-from lacectl.search import CMAPolicySearch, SearchConfig
+from lacectl.search import CHECKPOINT, CMAPolicySearch, SearchConfig
 
 OUT = Path(__file__).parent / "results" / "search"
 THESIS_4_1 = {1: 92, 4: 91, 8: 98, 16: 100}
@@ -44,7 +44,7 @@ def main():
             cfg = SearchConfig(sigma0=args.sigma0, popsize=args.popsize, seed=args.seed, generations=gens)
             t = time.perf_counter()
             search = CMAPolicySearch(kind, samples=n, executor=pool, config=cfg, out=OUT / name)
-            resume = (OUT / name / "checkpoint.pkl").exists()
+            resume = (OUT / name / CHECKPOINT).exists()
             print(f"== {name}: {gens} generations x {args.popsize} candidates x {n} conditions"
                   f"{' (resuming)' if resume else ''}", flush=True)
             search.run(resume=resume, progress=lambda line: print("  " + line, flush=True))

@@ -12,6 +12,8 @@ from lacectl.sim.backends import available_backends
 from lacectl.sim.inputs import InitialCondition
 from lacectl.task.conditions import resolve_conditions
 from lacectl.controllers.demonstration import resolve_demonstration
+from lacectl.task.knots import FIRST_THROW_LINK
+from lacectl.task.success import FIRST_THROW_REACH, tie_numbers
 from lacectl.task.task import STAGES, Task
 from lacectl.run.executors import make_executor
 from lacectl.run.rollout import rollout
@@ -25,6 +27,36 @@ def _stage(text):
     if text.isdigit() and int(text) in STAGES:
         return int(text)
     raise argparse.ArgumentTypeError(f"stage {text!r}: expected one of {sorted(STAGES)} or 'all'")
+
+
+def _count(lo: int):
+    """An argparse type: an integer >= lo (a count, or an index for lo = 0), refused before anything runs."""
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected an integer >= {lo}") from None
+        if value < lo:
+            raise argparse.ArgumentTypeError(f"{value}: expected an integer >= {lo}")
+        return value
+    return parse
+
+
+def _positive(text):
+    """An argparse type: a finite number > 0 (seconds, step sizes)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a positive number") from None
+    if not (np.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text}: expected a positive number")
+    return value
+
+
+def _known_backend(name) -> None:
+    """An unknown --backend is an UnknownBackendError before anything is built or written."""
+    if name is not None and name not in available_backends():
+        make_system(name)        # raises the UnknownBackendError, naming the installed backends
 
 
 def _scene(args):
@@ -78,6 +110,12 @@ def cmd_demo(args) -> int:
     sim = sum(traj.sim_time)
     for stage, ok in traj.success.items():
         print(f"stage {stage} ({STAGES[stage].name}): {'SUCCESS' if ok else 'failed'}")
+    if 2 in traj.success:
+        n = tie_numbers(system, traj.observations[-1])
+        print(f"  the laces' linking integral {n['linking']:+.2f} (a first throw needs |Lk| >= {FIRST_THROW_LINK}), "
+              f"crossing {n['crossing_from_shoe_top_m']:.2f} m from the shoe top (at most {FIRST_THROW_REACH}); "
+              f"the whole lace closed: {n['whole_lace']} (det {n['determinant']}, v2 {n['v2']}, v3 {n['v3']}); "
+              f"axis-projection wrap (diagnostic): {'yes' if n['axis_wrap'] else 'no'}")
     if traj.failure:
         print(f"failure: {traj.failure}")
     print(f"{len(traj.moves)} moves, {sim:.1f} s simulated in {wall:.1f} s wall "
@@ -99,8 +137,8 @@ def cmd_cost(args) -> int:
     cost = build_demonstration_cost(demo, conds, args.stage, backend=backend, scene=_scene(args),
                                     executor=args.executor, workers=args.workers, address=args.address,
                                     progress=Progress("demonstration runs"))
-    cost.save(args.out)
-    print(f"wrote {args.out}: {cost.references.shape[0]} reference trajectories of "
+    written = cost.save(args.out)                 # with ".npz" added where --out lacks it
+    print(f"wrote {written}: {cost.references.shape[0]} reference trajectories of "
           f"{cost.horizon} observations")
     return 0
 
@@ -119,6 +157,7 @@ def cmd_benchmark(args) -> int:
     from pathlib import Path
     from lacectl.run.evaluation import evaluate
     from lacectl.run.progress import Progress
+    _known_backend(args.backend)
     scene = _scene(args)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -183,10 +222,11 @@ def cmd_train(args) -> int:
     from lacectl.ais.dataset import AISDataset
     from lacectl.ais.model import ModelConfig
     from lacectl.ais.training import TrainConfig, Trainer, nstep_errors
-    data = AISDataset.load(args.data)
     augment = [a for a in args.augment.split(",") if a] if args.augment else []
     config = TrainConfig(steps=args.steps, augment=augment, epochs=args.epochs, patience=args.patience,
                          lr=args.lr, batch_size=args.batch_size, seed=args.seed, device=args.device)
+    config.validate()                             # the arguments, before the dataset is read
+    data = AISDataset.load(args.data)
     mc = ModelConfig(horizon=data.horizon, latent=args.latent, hidden=[args.width] * args.depth)
     trainer = Trainer(data, args.out, config, mc)
     print(f"training a {trainer.n}-step AIS model (latent {mc.latent}, {args.depth} x {args.width} ReLU) on "
@@ -212,13 +252,13 @@ def cmd_plot(args) -> int:
         from lacectl.ais.analysis import predicted_vs_true
         from lacectl.controllers.mpc import AISMPC
         from lacectl.plots import plot_predicted_vs_true
-        data = AISDataset.load(args.data)
-        mpc = AISMPC.from_checkpoint(args.models[0], horizon=data.horizon, demonstration=data.meta["demonstration"])
-        _, conds = resolve_conditions(args.conditions)
+        _, conds = resolve_conditions(args.conditions)        # the arguments first, before any file is read
         if not 0 <= args.condition < len(conds):
             raise ConfigError(f"--condition {args.condition}: the {args.conditions} set has conditions 0 to "
                               f"{len(conds) - 1}")
         cond = conds[args.condition]
+        data = AISDataset.load(args.data)
+        mpc = AISMPC.from_checkpoint(args.models[0], horizon=data.horizon, demonstration=data.meta["demonstration"])
         ex = make_executor(args.executor, args.workers, data.meta.get("backend") or "pybullet", address=args.address)
         try:
             d = predicted_vs_true(mpc, cond, data.cost, ex, n=args.n, seed=args.seed)
@@ -249,15 +289,24 @@ def cmd_plot(args) -> int:
 def _table(rows, args, backend) -> str:
     head = (f"Successes out of N (thesis Table 3.1 analog): backend {backend}, stage {args.stage}, "
             f"conditions {args.conditions}\n\n")
-    lines = ["| Parameterization | Policy | Successes | Thesis (Drake) | Mean final cost | Episodes/s | Most common failure |",
-             "|---|---|---|---|---|---|---|"]
+    stages = sorted({s for res, _ in rows for e in res.episodes for s in e.success})
+    per_stage = len(stages) > 1
+    lines = ["| Parameterization | Policy | Successes |" + "".join(f" Stage {s} |" for s in stages if per_stage)
+             + " Thesis (Drake) | Mean final cost | Episodes/s | Most common failure |",
+             "|---|---|---|" + "---|" * (len(stages) if per_stage else 0) + "---|---|---|---|"]
     for res, thesis in rows:
         s = res.summary()
         fail = next(iter(s["failures"].items()), None)
         cost = "-" if s["mean_final_cost"] is None else f"{s['mean_final_cost']:.3g}"
-        lines.append(f"| {res.kind} | {res.policy} | {res.successes()} / {res.n} | "
-                     f"{'-' if thesis is None else f'{thesis} / 100'} | {cost} | {s['episodes_per_s']:.2f} | "
+        lines.append(f"| {res.kind} | {res.policy} | {res.successes()} / {res.n} |"
+                     + "".join(f" {res.successes(st)} |" for st in stages if per_stage)
+                     + f" {'-' if thesis is None else f'{thesis} / 100'} | {cost} | {s['episodes_per_s']:.2f} | "
                      f"{'-' if fail is None else f'{fail[0]} ({fail[1]})'} |")
+    if per_stage:      # where each policy's episodes failed, grouped by stage
+        for res, _ in rows:
+            lines.append(f"\n{res.policy}, failures by where they happened (an episode can fail in several places):")
+            for where, reasons in res.failures_by_stage().items():
+                lines += [f"- {where}: {why} ({n})" for why, n in reasons.items()]
     return head + "\n".join(lines)
 
 
@@ -273,7 +322,7 @@ def _print_move_result(obs):
 
 def _executor_options(p):
     p.add_argument("--executor", default="process", choices=["serial", "process", "ray"])
-    p.add_argument("--workers", type=int, default=None, help="worker processes or Ray actors (default: all cores)")
+    p.add_argument("--workers", type=_count(1), default=None, help="worker processes or Ray actors (default: all cores)")
     p.add_argument("--address", default=None, help="a running Ray cluster's address (with --executor ray)")
 
 
@@ -291,17 +340,17 @@ def build_parser() -> argparse.ArgumentParser:
     d = sub.add_parser("demo", help="run the human demonstration and print each move")
     d.add_argument("--backend", default=None, help=BACKEND_HELP)
     d.add_argument("--stage", type=_stage, default="all", help="1 (lift both laces) or all")
-    d.add_argument("--condition", type=int, default=None, help="index into the condition set (default: nominal)")
+    d.add_argument("--condition", type=_count(0), default=None, help="index into the condition set (default: nominal)")
     d.add_argument("--conditions", default="benchmark", help=CONDITIONS_HELP)
     d.add_argument("--demonstration", default=None, help="built-in name or YAML file")
     d.add_argument("--scene", default=None, help="scene YAML file (default: built-in defaults)")
     d.add_argument("--render", default=None, metavar="DIR", help="write PNG frames and demo.gif into DIR")
-    d.add_argument("--frame-every", type=float, default=0.2, help="sim seconds between frames")
+    d.add_argument("--frame-every", type=_positive, default=0.2, help="sim seconds between frames")
     d.set_defaults(func=cmd_demo)
     c = sub.add_parser("cost", help="build the demonstration cost (eq. 4.1) from successful demonstration runs")
     c.add_argument("--backend", default=None, help=BACKEND_HELP)
     c.add_argument("--stage", type=_stage, default=1)
-    c.add_argument("--samples", type=int, default=30, help="sampled initial conditions to run, besides the nominal one")
+    c.add_argument("--samples", type=_count(0), default=30, help="sampled initial conditions to run, besides the nominal one")
     c.add_argument("--seed", type=int, default=0)
     c.add_argument("--demonstration", default=None, help="open-loop, closed-loop (default), a built-in name or file")
     c.add_argument("--scene", default=None)
@@ -321,30 +370,31 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("search", help="CMA-ES policy search for robustness over initial conditions (thesis ch. 4)")
     s.add_argument("--policy", default="open-loop", help="open-loop, closed-loop, a demonstration name or file")
     s.add_argument("--stage", type=_stage, default=1)
-    s.add_argument("--samples", type=int, default=4, help="initial conditions per candidate, fresh each generation")
+    s.add_argument("--samples", type=_count(1), default=4, help="initial conditions per candidate, fresh each generation")
     s.add_argument("--fixed-conditions", default=None, help="a fixed training set instead; " + CONDITIONS_HELP)
-    s.add_argument("--generations", type=int, default=10)
-    s.add_argument("--max-evaluations", type=int, default=None, help="stop after this many episodes")
-    s.add_argument("--max-wall-time", type=float, default=None, help="stop after this many seconds")
-    s.add_argument("--popsize", type=int, default=20)
-    s.add_argument("--sigma0", type=float, default=0.02)
+    s.add_argument("--generations", type=_count(1), default=10)
+    s.add_argument("--max-evaluations", type=_count(1), default=None, help="stop after this many episodes")
+    s.add_argument("--max-wall-time", type=_positive, default=None, help="stop after this many seconds")
+    s.add_argument("--popsize", type=_count(2), default=20)
+    s.add_argument("--sigma0", type=_positive, default=0.02)
     s.add_argument("--no-elitist", action="store_true", help="plain (mu/mu_w, lambda) selection")
     s.add_argument("--penalty", type=float, default=0.0, help="added to the fitness per failed episode")
     s.add_argument("--seed", type=int, default=0)
     s.add_argument("--backend", default=None, help=BACKEND_HELP)
     s.add_argument("--scene", default=None)
     s.add_argument("--out", default="search", help="folder for checkpoint, history, plot and best policy")
-    s.add_argument("--resume", action="store_true", help="continue the search checkpointed in --out")
+    s.add_argument("--resume", action="store_true", help="continue the search checkpointed in --out (its "
+                   "checkpoint.npz: plain arrays that replay pycma's state, never a pickle)")
     _executor_options(s)
     s.set_defaults(func=cmd_search)
     ds = sub.add_parser("dataset", help="AIS dataset: episodes around a demonstration (thesis 5.4)")
     ds.add_argument("--demonstration", default=None,
                     help="an open-loop demonstration (default: BACKEND-open-loop-sparse7)")
     ds.add_argument("--stage", type=_stage, default=1)
-    ds.add_argument("--episodes", type=int, default=400)
+    ds.add_argument("--episodes", type=_count(1), default=400)
     ds.add_argument("--seed", type=int, default=0)
     ds.add_argument("--action-range", type=float, default=0.01, help="moves drawn within this of the demonstration's [m]")
-    ds.add_argument("--cost-samples", type=int, default=30, help="sampled conditions for the cost's references")
+    ds.add_argument("--cost-samples", type=_count(0), default=30, help="sampled conditions for the cost's references")
     ds.add_argument("--backend", default=None, help=BACKEND_HELP)
     ds.add_argument("--scene", default=None)
     ds.add_argument("--out", default="ais-dataset.npz", help="the dataset file; rerun to resume")
@@ -352,17 +402,17 @@ def build_parser() -> argparse.ArgumentParser:
     ds.set_defaults(func=cmd_dataset)
     tr = sub.add_parser("train", help="train the AIS model on n-step losses (thesis 5.5, Appendix A)")
     tr.add_argument("--data", default="ais-dataset.npz")
-    tr.add_argument("--steps", type=int, default=7, help="n of the n-step loss (1: equation error)")
+    tr.add_argument("--steps", type=_count(1), default=7, help="n of the n-step loss (1: equation error)")
     tr.add_argument("--augment", default="", help="comma-separated: action, translation")
-    tr.add_argument("--epochs", type=int, default=300)
-    tr.add_argument("--patience", type=int, default=40)
-    tr.add_argument("--lr", type=float, default=1e-4)
-    tr.add_argument("--batch-size", type=int, default=32)
-    tr.add_argument("--latent", type=int, default=100)
-    tr.add_argument("--width", type=int, default=100)
-    tr.add_argument("--depth", type=int, default=3)
+    tr.add_argument("--epochs", type=_count(1), default=300)
+    tr.add_argument("--patience", type=_count(1), default=40)
+    tr.add_argument("--lr", type=_positive, default=1e-4)
+    tr.add_argument("--batch-size", type=_count(1), default=32)
+    tr.add_argument("--latent", type=_count(1), default=100)
+    tr.add_argument("--width", type=_count(1), default=100)
+    tr.add_argument("--depth", type=_count(1), default=3)
     tr.add_argument("--seed", type=int, default=0)
-    tr.add_argument("--device", default="auto", help="auto (CUDA where present), cpu, cuda")
+    tr.add_argument("--device", default="auto", help="auto (CUDA where present), cpu, cuda, cuda:N or mps")
     tr.add_argument("--out", default="ais-model")
     tr.add_argument("--resume", action="store_true")
     tr.set_defaults(func=cmd_train)
@@ -372,8 +422,8 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--models", nargs="+", default=["ais-model"], help="model folders or best.pt files")
     pl.add_argument("--results", nargs="+", default=[], help="costs: evaluation JSON files with step costs")
     pl.add_argument("--conditions", default="heldout", help="predicted: " + CONDITIONS_HELP)
-    pl.add_argument("--condition", type=int, default=0, help="predicted: which condition")
-    pl.add_argument("--n", type=int, default=100, help="predicted: random move sequences")
+    pl.add_argument("--condition", type=_count(0), default=0, help="predicted: which condition")
+    pl.add_argument("--n", type=_count(1), default=100, help="predicted: random move sequences")
     pl.add_argument("--seed", type=int, default=0)
     pl.add_argument("--out", default="figure.png")
     _executor_options(pl)

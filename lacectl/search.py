@@ -14,12 +14,18 @@ numpy.random.default_rng([seed, generation]), shared by every candidate of the
 generation (common random numbers). A checkpoint is written after every
 generation; a run killed at any point and resumed ends exactly where the
 uninterrupted run ends.
+
+The checkpoint is plain data, never a pickle: every generation's candidates and
+fitnesses, numpy's random state before each ask and tell, pycma's seed, and the
+record (checkpoint.npz, read with lacectl.files.read_npz). Resuming rebuilds
+pycma's state by replaying those asks and tells from the seed, which gives the
+same state bit for bit (each replayed ask is checked against the recorded
+candidates), so no code from the file ever runs.
 """
 from __future__ import annotations
 
 import csv
 import json
-import pickle
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -29,8 +35,10 @@ import numpy as np
 
 from lacectl.errors import CheckpointError, ConfigError
 
-CHECKPOINT = "checkpoint.pkl"
-FORMAT = "lacectl-cma-checkpoint-1"
+CHECKPOINT = "checkpoint.npz"
+OLD_CHECKPOINT = "checkpoint.pkl"       # lacectl before the plain-data checkpoint: a pickle, never loaded
+FORMAT = "lacectl-cma-checkpoint-2"
+CHECKPOINT_KEYS = ("meta", "X", "f", "best_x", "rng_key", "rng_pos", "rng_has_gauss", "rng_gauss")
 
 
 @dataclass
@@ -97,47 +105,76 @@ class CMASearch:
         self.best_x, self.best_f = self.x0.copy(), float("inf")
         self.elapsed = 0.0
         self.es = None
+        # what the checkpoint replays: per generation the candidates asked and their fitnesses, and
+        # numpy's global random state before the ES was made, then before every ask and every tell
+        self._asked: list[np.ndarray] = []
+        self._told: list[np.ndarray] = []
+        self._rng: list[tuple] = []
 
     # --- state -------------------------------------------------------------------
-    def _new_es(self):
+    def _new_es(self, seed=None):
         import cma
         c = self.config
         opts = {"seed": c.seed + 1, "popsize": c.popsize, "CMA_elitist": c.elitist, "verbose": -9,
                 "bounds": [self.lower.tolist(), self.upper.tolist()], "maxiter": 10 ** 9,
-                "tolflatfitness": 10 ** 9, **c.cma_options}
+                "tolflatfitness": 10 ** 9, **c.cma_options, **({} if seed is None else {"seed": seed})}
         # pycma treats seed 0 as "pick one at random"; +1 keeps seed 0 deterministic
         return cma.CMAEvolutionStrategy(np.clip(self.x0, self.lower, self.upper).tolist(), c.sigma0, opts)
 
     def save(self) -> None:
+        """Write checkpoint.npz (atomically) and the history; plain arrays and JSON only."""
         if self.out is None:
             return
+        import cma
         self.out.mkdir(parents=True, exist_ok=True)
-        state = {"format": FORMAT, "fingerprint": self.fingerprint, "es": self.es,
-                 "numpy_random": np.random.get_state(), "history": [asdict(g) for g in self.history],
-                 "best_x": self.best_x, "best_f": self.best_f, "elapsed": self.elapsed}
+        n, G = self.x0.size, len(self._asked)
+        lam = self._asked[0].shape[0] if G else 0
+        rows = [dict(vars(g)) for g in self.history]          # flat records: vars is asdict, 20x faster
+        meta = {"format": FORMAT, "fingerprint": self.fingerprint, "history": rows,
+                "best_f": self.best_f, "elapsed": self.elapsed, "cma": cma.__version__,
+                "cma_seed": _plain_seed(self.es.opts["seed"]) if self.es is not None else None}
+        states = (self._rng or [np.random.get_state()]) + [np.random.get_state()]
+        arrays = {"meta": np.array(json.dumps(meta)),
+                  "X": np.array(self._asked, dtype=float).reshape(G, lam, n),
+                  "f": np.array(self._told, dtype=float).reshape(G, lam),
+                  "best_x": np.asarray(self.best_x, dtype=float),
+                  "rng_key": np.array([st[1] for st in states], dtype=np.uint32),
+                  "rng_pos": np.array([st[2] for st in states], dtype=np.int64),
+                  "rng_has_gauss": np.array([st[3] for st in states], dtype=np.int64),
+                  "rng_gauss": np.array([st[4] for st in states], dtype=float)}
         tmp = self.out / (CHECKPOINT + ".tmp")
-        with open(tmp, "wb") as f:
-            pickle.dump(state, f)
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **arrays)
         tmp.replace(self.out / CHECKPOINT)          # atomic: a kill never leaves half a checkpoint
-        self._write_history()
+        self._write_history(rows)
 
     def load(self) -> bool:
-        """Continue from the checkpoint in `out`, if there is one; False if there is none."""
-        path = self.out / CHECKPOINT if self.out is not None else None
-        if path is None or not path.exists():
+        """Continue from the checkpoint in `out`, if there is one; False if there is none.
+
+        pycma's state is rebuilt by replaying the recorded asks and tells from the recorded seed and
+        random states (plain data: nothing in the file is run)."""
+        if self.out is None:
             return False
-        try:
-            with open(path, "rb") as f:
-                state = pickle.load(f)
-            fmt = state.get("format")
-        except Exception as e:
-            raise CheckpointError(f"{path}: not a readable search checkpoint ({type(e).__name__}: {e})") from e
+        path, old = self.out / CHECKPOINT, self.out / OLD_CHECKPOINT
+        if not path.exists():
+            if old.exists():
+                raise CheckpointError(_old_checkpoint_message(old))
+            return False
+        from lacectl.files import npz_json, read_npz
+        what = "search checkpoint"
+        a = read_npz(path, what, CHECKPOINT_KEYS, CheckpointError)
+        state = npz_json(a, "meta", path, what, CheckpointError)
+        fmt = state.get("format")
         if fmt != FORMAT:
             raise CheckpointError(f"{path}: format {fmt!r}, expected {FORMAT!r}")
-        mine, theirs = self.fingerprint, state["fingerprint"]
+        mine, theirs = self.fingerprint, state.get("fingerprint")
         # a resumed run may extend its stopping criteria, nothing else
         stop_keys = {"generations", "max_evaluations", "max_wall_time"}
         strip = (lambda fp: {**fp, "config": {k: v for k, v in fp["config"].items() if k not in stop_keys}})
+        try:
+            strip(theirs)
+        except (TypeError, KeyError, AttributeError) as e:
+            raise CheckpointError(f"{path}: its fingerprint is not a search's ({type(e).__name__}: {e})") from e
         if strip(mine) != strip(theirs):
             diff = sorted(k for k in set(strip(mine)) | set(strip(theirs)) if strip(mine).get(k) != strip(theirs).get(k))
             if "config" in diff:
@@ -145,10 +182,43 @@ class CMASearch:
                          if strip(mine)["config"][k] != strip(theirs)["config"].get(k)]
             raise CheckpointError(f"{path}: belongs to a different search (differs in {diff}); "
                                   f"use another --out or delete it")
-        self.es = state["es"]
-        np.random.set_state(state["numpy_random"])
-        self.history = [Generation(**g) for g in state["history"]]
-        self.best_x, self.best_f, self.elapsed = state["best_x"], state["best_f"], state["elapsed"]
+        try:
+            history = [Generation(**g) for g in state["history"]]
+            best_f, elapsed, seed = float(state["best_f"]), float(state["elapsed"]), state["cma_seed"]
+        except (KeyError, TypeError, ValueError) as e:
+            raise CheckpointError(f"{path}: not a search checkpoint's record ({type(e).__name__}: {e})") from e
+        G, n = len(history), self.x0.size
+        X, f = a["X"], a["f"]
+        if not (X.ndim == 3 and X.shape[0] == G and X.shape[2] == n and f.shape == X.shape[:2]
+                and a["best_x"].shape == (n,) and a["rng_key"].shape == (2 * G + 2, 624)
+                and all(a[k].shape == (2 * G + 2,) for k in ("rng_pos", "rng_has_gauss", "rng_gauss"))):
+            raise CheckpointError(f"{path}: inconsistent arrays for {G} generations of {n} parameters "
+                                  f"({ {k: a[k].shape for k in CHECKPOINT_KEYS if k != 'meta'} })")
+        rng = [("MT19937", a["rng_key"][i].copy(), int(a["rng_pos"][i]), int(a["rng_has_gauss"][i]),
+                float(a["rng_gauss"][i])) for i in range(2 * G + 2)]
+        try:
+            np.random.set_state(rng[0])
+            es = self._new_es(seed)
+            for g in range(G):
+                es.stop()                   # as the loop does before every ask (stop_reason)
+                np.random.set_state(rng[1 + 2 * g])
+                asked = np.array(es.ask())
+                if not np.array_equal(asked, X[g]):
+                    import cma
+                    raise CheckpointError(f"{path}: replaying generation {g} did not give the recorded candidates "
+                                          f"(written with cma {state.get('cma')}, this is cma {cma.__version__}); "
+                                          f"resume it with that version, or start again in another --out")
+                np.random.set_state(rng[2 + 2 * g])
+                es.tell(list(X[g].copy()), f[g].tolist())
+            np.random.set_state(rng[-1])
+        except CheckpointError:
+            raise
+        except (ValueError, TypeError) as e:
+            raise CheckpointError(f"{path}: cannot be replayed ({type(e).__name__}: {e})") from e
+        self.es = es
+        self._asked, self._told, self._rng = [x.copy() for x in X], [v.copy() for v in f], rng[:-1]
+        self.history = history
+        self.best_x, self.best_f, self.elapsed = a["best_x"].copy(), best_f, elapsed
         return True
 
     # --- the loop ------------------------------------------------------------------
@@ -172,8 +242,11 @@ class CMASearch:
                 raise CheckpointError(f"resume: no checkpoint in {self.out}")
         elif self.out is not None and (self.out / CHECKPOINT).exists():
             raise CheckpointError(f"{self.out / CHECKPOINT} exists: resume it, or choose another --out")
+        elif self.out is not None and (self.out / OLD_CHECKPOINT).exists():
+            raise CheckpointError(_old_checkpoint_message(self.out / OLD_CHECKPOINT))
         if self.es is None:
             np.random.seed(self.config.seed)
+            self._asked, self._told, self._rng = [], [], [np.random.get_state()]
             self.es = self._new_es()
             self.save()
         while not (why := self.stop_reason()):
@@ -185,6 +258,7 @@ class CMASearch:
     def step(self, progress=None) -> Generation:
         t0 = time.perf_counter()
         gen = len(self.history)
+        rng_ask = np.random.get_state()
         X = np.array(self.es.ask())
         t_ask = time.perf_counter() - t0
         f, info = self.objective(gen, X)
@@ -192,7 +266,11 @@ class CMASearch:
         if f.shape != (len(X),) or not np.all(np.isfinite(f)):
             raise ConfigError(f"objective returned {f!r}: expected {len(X)} finite numbers")
         t1 = time.perf_counter()
+        rng_tell = np.random.get_state()
         self.es.tell(list(X), f.tolist())
+        self._asked.append(X.copy())
+        self._told.append(f.copy())
+        self._rng += [rng_ask, rng_tell]
         t_opt = t_ask + time.perf_counter() - t1
         i = int(np.argmin(f))
         if f[i] < self.best_f:
@@ -217,8 +295,8 @@ class CMASearch:
         return np.array(self.es.mean) if self.es is not None else self.x0.copy()
 
     # --- the record --------------------------------------------------------------
-    def _write_history(self) -> None:
-        rows = [asdict(g) for g in self.history]
+    def _write_history(self, rows=None) -> None:
+        rows = [dict(vars(g)) for g in self.history] if rows is None else rows
         (self.out / "history.json").write_text(json.dumps(
             {"fingerprint": self.fingerprint, "best_fitness": self.best_f, "history": rows}, indent=1))
         with open(self.out / "history.csv", "w", newline="") as f:
@@ -251,15 +329,28 @@ class CMASearch:
         return save(fig, path)
 
 
+def _plain_seed(seed):
+    """pycma's seed as JSON can hold it (it stores the one it drew when asked for a random one)."""
+    return seed.item() if isinstance(seed, np.generic) else seed
+
+
+def _old_checkpoint_message(path) -> str:
+    return (f"{path}: a search checkpoint in the old pickle format, which lacectl no longer loads (unpickling "
+            f"runs code from the file); its results (best.yaml, mean.yaml, history.json) stay readable. "
+            f"Start the search again in another --out, or delete {path.name} to start again here")
+
+
 def recorded_backend(out) -> str | None:
     """The backend a search in folder `out` ran on, from its history.json (plain JSON); None if none."""
     path = Path(out) / "history.json"
     if not path.is_file():
         return None
+    from lacectl.files import read_json
+    data = read_json(path, "search history", CheckpointError)
     try:
-        return json.loads(path.read_text()).get("fingerprint", {}).get("backend")
-    except (json.JSONDecodeError, AttributeError, UnicodeDecodeError) as e:
-        raise CheckpointError(f"{path}: not a search history ({type(e).__name__}: {e})") from e
+        return data.get("fingerprint", {}).get("backend")
+    except AttributeError as e:
+        raise CheckpointError(f"search history {path}: not a search history ({type(e).__name__}: {e})") from e
 
 
 class CMAPolicySearch(CMASearch):

@@ -46,8 +46,9 @@ def test_invalid_values_are_named(data, message):
     assert message in str(e.value)
 
 
-def test_malformed_yaml_is_a_config_error(tmp_path):
+def test_malformed_yaml_is_a_file_format_error(tmp_path):
+    from lacectl.errors import FileFormatError
     path = tmp_path / "bad.yaml"
     path.write_text("lace: {radius: [0.01\n")
-    with pytest.raises(ConfigError, match="malformed YAML"):
+    with pytest.raises(FileFormatError, match="bad.yaml: malformed YAML at line 2"):
         SceneConfig.from_yaml(path)

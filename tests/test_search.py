@@ -50,6 +50,28 @@ def test_kill_and_resume_equals_the_uninterrupted_run(tmp_path):
     assert (tmp_path / "cut" / "history.csv").read_text().count("\n") == 13
 
 
+@pytest.mark.parametrize("elitist", [True, False])
+def test_the_plain_data_checkpoint_rebuilds_pycma_bit_for_bit(tmp_path, elitist):
+    """No pickle: loading replays the recorded asks and tells from the seed, and every part of pycma's
+    state (mean, covariance, step size, paths, archives, counters) equals the uninterrupted run's."""
+    import pickle
+    whole = _search(generations=5, elitist=elitist).run(progress=None)
+    rng_whole = np.random.get_state()
+    _search(tmp_path, generations=5, elitist=elitist).run(progress=None)
+    np.random.seed(12345)
+    resumed = _search(tmp_path, generations=5, elitist=elitist)
+    assert resumed.load()
+    rng = np.random.get_state()
+    assert np.array_equal(rng[1], rng_whole[1]) and rng[2:] == rng_whole[2:]       # numpy's global generator too
+    a, b = whole.es, resumed.es
+    clocks = {"timer", "logger", "_stopdict"}          # wall-clock timers; the stop dict holds the es itself
+    assert set(vars(a)) == set(vars(b))
+    for k in sorted(set(vars(a)) - clocks):
+        assert pickle.dumps(getattr(a, k)) == pickle.dumps(getattr(b, k)), k
+    assert dict(a._stopdict) == dict(b._stopdict) and a._stopdict.lastiter == b._stopdict.lastiter
+    assert np.array_equal(a.C, b.C) and np.array_equal(a.mean, b.mean) and a.sigma == b.sigma
+
+
 def test_bad_checkpoints_are_clear_errors(tmp_path):
     _search(tmp_path, generations=2).run(progress=None)
     with pytest.raises(CheckpointError, match="exists: resume it"):
@@ -58,8 +80,8 @@ def test_bad_checkpoints_are_clear_errors(tmp_path):
         _search(tmp_path, sigma0=0.5).run(resume=True, progress=None)
     longer = _search(tmp_path, generations=4).run(resume=True, progress=None)   # extending the budget is fine
     assert len(longer.history) == 4
-    (tmp_path / "checkpoint.pkl").write_bytes(b"not a pickle")
-    with pytest.raises(CheckpointError, match="not a readable"):
+    (tmp_path / "checkpoint.npz").write_bytes(b"not an npz")
+    with pytest.raises(CheckpointError, match="checkpoint.npz: unreadable, not an .npz archive"):
         _search(tmp_path).run(resume=True, progress=None)
     with pytest.raises(CheckpointError, match="no checkpoint"):
         _search(tmp_path / "empty").run(resume=True, progress=None)

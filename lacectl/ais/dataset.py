@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lacectl.errors import ConfigError, DatasetError, FileFormatError
+from lacectl.errors import ConfigError, DatasetError
 from lacectl.task.conditions import sample_conditions
 from lacectl.sim.spec import ACT_DIM, OBS_DIM
 from lacectl.task.cost import DemonstrationCost
@@ -70,15 +70,21 @@ class AISDataset:
     @classmethod
     def load(cls, path, expect: dict | None = None) -> "AISDataset":
         """Load, and check that the metadata entries in `expect` match (e.g. demonstration, horizon)."""
+        from lacectl.files import npz_json, read_npz
         path = Path(path)
-        if not path.is_file():
-            raise FileFormatError(f"dataset {path}: no such file")
-        try:
-            with np.load(path, allow_pickle=False) as f:
-                meta = json.loads(str(f["meta"]))
-                data = cls(f["y"], f["u"], f["c"], f["success"].astype(bool), f["references"], meta)
-        except (OSError, KeyError, ValueError) as e:
-            raise DatasetError(f"dataset {path}: unreadable ({type(e).__name__}: {e})") from e
+        f = read_npz(path, "dataset", ("y", "u", "c", "success", "references", "meta"), DatasetError)
+        meta = npz_json(f, "meta", path, "dataset", DatasetError)
+        y, u, c, success, refs = f["y"], f["u"], f["c"], f["success"], f["references"]
+        shapes = {k: f[k].shape for k in ("y", "u", "c", "success", "references")}
+        E = len(y) if y.ndim else -1
+        if not (y.ndim == 3 and u.ndim == 3 and c.shape == y.shape[:2] and u.shape[:2] == (E, y.shape[1] - 1)
+                and success.shape == (E,) and refs.ndim == 3 and refs.shape[1:] == y.shape[1:]):
+            raise DatasetError(f"dataset {path}: inconsistent shapes {shapes}; expected y (E, T+1, obs), "
+                               f"u (E, T, act), c (E, T+1), success (E,), references (demos, T+1, obs)")
+        if any(a.dtype.kind not in "biuf" for a in (y, u, c, success, refs)):
+            raise DatasetError(f"dataset {path}: non-numeric arrays "
+                               f"{ {k: str(f[k].dtype) for k in shapes if f[k].dtype.kind not in 'biuf'} }")
+        data = cls(y, u, c, success.astype(bool), refs, meta)
         if meta.get("format") != FORMAT:
             raise DatasetError(f"dataset {path}: format {meta.get('format')!r}, expected {FORMAT!r}")
         for k, v in (expect or {}).items():

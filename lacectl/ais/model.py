@@ -14,7 +14,7 @@ from dataclasses import asdict, dataclass, field
 import torch
 from torch import nn
 
-from lacectl.errors import ConfigError
+from lacectl.errors import ConfigError, FileFormatError
 from lacectl.sim.spec import ACT_DIM, OBS_DIM
 
 
@@ -89,11 +89,53 @@ class AISModel(nn.Module):
         return m
 
     def save(self, path, **extra) -> None:
-        torch.save({**self.checkpoint(), **extra}, path)
+        """Tensors and plain data only (`extra` too), so the file loads with torch's weights-only loader."""
+        data = {**self.checkpoint(), **extra}
+        check_plain(data, "model checkpoint")
+        torch.save(data, path)
 
     @classmethod
     def load(cls, path) -> "AISModel":
-        return cls.from_checkpoint(torch.load(path, map_location="cpu", weights_only=False))
+        """A model file, read with lacectl.files.read_model (torch's weights-only loader)."""
+        from lacectl.files import read_model
+        return model_from_file(read_model(path), path)
+
+
+def model_from_file(ckpt: dict, path, what: str = "model", error=FileFormatError) -> AISModel:
+    """The AISModel in a checkpoint read from `path`; what is missing or does not fit is an error naming it."""
+    from lacectl.files import require_keys
+    require_keys(ckpt, ("config", "state_dict"), path, what, error)
+    try:
+        return AISModel.from_checkpoint(ckpt)
+    except ConfigError as e:
+        raise error(f"{what} {path}: {e}") from e
+    except (TypeError, KeyError, RuntimeError, ValueError, AttributeError) as e:
+        first = str(e).strip().splitlines()[0] if str(e).strip() else ""
+        raise error(f"{what} {path}: not an AIS model checkpoint this version reads "
+                    f"({type(e).__name__}: {first})") from e
+
+
+PLAIN = (str, int, float, bool, type(None))
+
+
+def check_plain(obj, where: str) -> None:
+    """Refuse anything but tensors, numbers, strings, None and dicts / lists / tuples of them: what
+    torch's weights-only loader reads back (a numpy array or an object would need the unsafe one)."""
+    stack = [(obj, where)]
+    while stack:
+        x, at = stack.pop()
+        if isinstance(x, torch.Tensor) or type(x) in PLAIN:        # exact: numpy.float64 is a float too
+            continue
+        if isinstance(x, dict):
+            for k, v in x.items():
+                if not isinstance(k, (str, int)):
+                    raise ConfigError(f"{at}: key {k!r} is a {type(k).__name__}; expected str or int keys")
+                stack.append((v, f"{at}[{k!r}]"))
+        elif isinstance(x, (list, tuple)):
+            stack.extend((v, f"{at}[{i}]") for i, v in enumerate(x))
+        else:
+            raise ConfigError(f"{at}: a {type(x).__module__}.{type(x).__name__}; a saved checkpoint holds only "
+                              f"tensors, numbers, strings, None, lists and dicts (use .tolist() or .item())")
 
 
 def nstep_losses(model: AISModel, y: torch.Tensor, u: torch.Tensor, c: torch.Tensor, t0: torch.Tensor,

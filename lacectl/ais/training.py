@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -28,7 +29,8 @@ import torch
 
 from lacectl.errors import CheckpointError, ConfigError, FileFormatError
 from lacectl.ais.dataset import AISDataset
-from lacectl.ais.model import AISModel, ModelConfig, nstep_losses
+from lacectl.ais.model import AISModel, ModelConfig, check_plain, model_from_file, nstep_losses
+from lacectl.files import read_model, require_keys
 from lacectl.sim.spec import POSITION_ENTRIES
 
 
@@ -57,10 +59,19 @@ class TrainConfig:
                 raise ConfigError(f"{k} = {v!r}: must be a positive integer")
         if not self.lr > 0:
             raise ConfigError(f"lr = {self.lr!r}: must be positive")
+        if not (isinstance(self.device, str) and re.fullmatch(r"auto|cpu|mps|cuda(:\d+)?", self.device)):
+            raise ConfigError(f"device = {self.device!r}: expected auto, cpu, cuda, cuda:N or mps")
 
 
 def dataset_fingerprint(data: AISDataset) -> dict:
-    return {k: data.meta.get(k) for k in ("demonstration", "seed", "episodes", "horizon", "action_range", "backend")}
+    """The dataset's identity, as plain values (a checkpoint holds no numpy objects)."""
+    plain = lambda v: v.item() if isinstance(v, np.generic) else v
+    return {k: plain(data.meta.get(k)) for k in ("demonstration", "seed", "episodes", "horizon", "action_range",
+                                                 "backend")}
+
+
+TRAINED_KEYS = ("config", "state_dict", "train_config", "dataset", "split")     # best.pt, as Trainer writes it
+LAST_KEYS = ("fingerprint", "model", "opt", "sched", "history", "best_val", "best_epoch", "gen", "torch")   # last.pt
 
 
 def load_trained(path, data: AISDataset | None = None) -> tuple[AISModel, dict]:
@@ -69,11 +80,12 @@ def load_trained(path, data: AISDataset | None = None) -> tuple[AISModel, dict]:
     path = path / "best.pt" if path.is_dir() else path
     if not path.is_file():
         raise FileFormatError(f"model {path}: no such checkpoint")
-    ckpt = torch.load(path, map_location="cpu", weights_only=False)
+    ckpt = require_keys(read_model(path), TRAINED_KEYS, path, "trained model")
+    model = model_from_file(ckpt, path, "trained model")
     if data is not None and ckpt.get("dataset") != dataset_fingerprint(data):
         raise ConfigError(f"model {path} was trained on dataset {ckpt.get('dataset')}, "
                          f"not on this one {dataset_fingerprint(data)}")
-    return AISModel.from_checkpoint(ckpt), ckpt
+    return model, ckpt
 
 
 def windows(data: AISDataset, episodes: np.ndarray, n: int):
@@ -104,6 +116,12 @@ class Trainer:
             raise ConfigError(f"split {({k: len(v) for k, v in self.split.items()})}: every part needs episodes")
         self.device = torch.device("cuda" if c.device == "auto" and torch.cuda.is_available()
                                    else ("cpu" if c.device == "auto" else c.device))
+        if self.device.type == "cuda" and not (torch.cuda.is_available()
+                                                and (self.device.index or 0) < torch.cuda.device_count()):
+            raise ConfigError(f"device = {c.device!r}: no such CUDA device here "
+                              f"({torch.cuda.device_count()} found); use auto or cpu")
+        if self.device.type == "mps" and not torch.backends.mps.is_available():
+            raise ConfigError(f"device = {c.device!r}: MPS is not available here; use auto or cpu")
         torch.manual_seed(c.seed)
         mc = model_config or ModelConfig(horizon=data.horizon)
         if mc.horizon != data.horizon:
@@ -168,24 +186,37 @@ class Trainer:
 
     def _save_last(self):
         tmp = self.out / "last.pt.tmp"
-        torch.save(self._state(), tmp)
+        state = self._state()
+        check_plain(state, "training checkpoint")       # so that resume reads it with the weights-only loader
+        torch.save(state, tmp)
         tmp.replace(self.out / "last.pt")
 
     def resume(self) -> bool:
         path = self.out / "last.pt"
         if not path.exists():
             return False
-        s = torch.load(path, map_location="cpu", weights_only=False)
+        s = require_keys(read_model(path, "training checkpoint", CheckpointError), LAST_KEYS, path,
+                         "training checkpoint", CheckpointError)
         strip = lambda fp: {**fp, "config": {k: v for k, v in fp["config"].items() if k not in ("epochs", "patience")}}
-        if strip(s["fingerprint"]) != strip(self.fingerprint):
+        try:
+            theirs = strip(s["fingerprint"])
+        except (TypeError, KeyError, AttributeError) as e:
+            raise CheckpointError(f"training checkpoint {path}: its fingerprint is not a training run's "
+                                  f"({type(e).__name__}: {e})") from e
+        if theirs != strip(self.fingerprint):
             raise ConfigError(f"{path}: a different training run (config, model or dataset differ); "
                              f"use another --out")
-        self.model.load_state_dict(s["model"])
-        self.opt.load_state_dict(s["opt"])
-        self.sched.load_state_dict(s["sched"])
-        self.history, self.best_val, self.best_epoch = s["history"], s["best_val"], s["best_epoch"]
-        self.gen.set_state(s["gen"])
-        torch.set_rng_state(s["torch"])
+        try:
+            self.model.load_state_dict(s["model"])
+            self.opt.load_state_dict(s["opt"])
+            self.sched.load_state_dict(s["sched"])
+            self.history, self.best_val, self.best_epoch = list(s["history"]), s["best_val"], s["best_epoch"]
+            self.gen.set_state(s["gen"])
+            torch.set_rng_state(s["torch"])
+        except (RuntimeError, KeyError, ValueError, TypeError, AttributeError, IndexError) as e:
+            first = str(e).strip().splitlines()[0] if str(e).strip() else ""
+            raise CheckpointError(f"training checkpoint {path}: its state does not fit this run "
+                                  f"({type(e).__name__}: {first})") from e
         return True
 
     def fit(self, resume: bool = False, progress=print) -> AISModel:

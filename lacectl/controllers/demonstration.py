@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from lacectl.errors import ConfigError, FileFormatError
+from lacectl.errors import ConfigError, FileFormatError, LacectlError
 from lacectl.controllers.policies import ClosedLoopPolicy, OpenLoopPolicy, ParametricPolicy
 from lacectl.sim.backends import agreed_backend
 from lacectl.task.task import STAGES, Task
@@ -73,15 +73,19 @@ class Demonstration:
         path = Path(name_or_path)
         if not path.suffix:
             path = _named(name_or_path)
-        if not path.is_file():
+        if not path.exists():
             raise FileFormatError(f"demonstration {name_or_path!r}: no such file or built-in; "
                                     f"built-ins: {builtin_demonstrations()}")
+        from lacectl.files import read_yaml
+        data = read_yaml(path, "demonstration")
         try:
-            data = yaml.safe_load(path.read_text())
             policy = _parse_policy(data.get("kind", "open-loop"), data["moves"])
             stages = [int(m["stage"]) for m in data["moves"]]
-        except (yaml.YAMLError, KeyError, TypeError, AttributeError) as e:
-            raise ConfigError(f"{path}: not a demonstration (needs moves with left, right, stage): {e!r}") from e
+        except LacectlError as e:       # a move or parameter out of range: the value is named
+            raise type(e)(f"demonstration {path}: {e}") from e
+        except (KeyError, TypeError, AttributeError, ValueError) as e:
+            raise FileFormatError(f"demonstration {path}: not a demonstration (needs moves with left, right, "
+                                  f"stage): {type(e).__name__}: {e}") from e
         return cls(data.get("name", path.stem), policy, stages, data.get("backend", ""),
                    data.get("description", ""))
 

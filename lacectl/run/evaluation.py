@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from lacectl.controllers.demonstration import Demonstration, resolve_demonstration
-from lacectl.errors import ConfigError
+from lacectl.errors import ConfigError, FileFormatError
+from lacectl.files import read_json, require_keys
 from lacectl.run.executors import Job, make_executor
 from lacectl.sim.backends import agreed_backend
 from lacectl.task.conditions import resolve_conditions
@@ -85,6 +86,17 @@ class Results:
                 counts[why] = counts.get(why, 0) + 1
         return dict(sorted(counts.items(), key=lambda kv: -kv[1]))
 
+    def failures_by_stage(self) -> dict[str, dict[str, int]]:
+        """The failures grouped by where they happened: {'stage 1': {reason: count}, ..., 'during a move': ...}."""
+        out: dict[str, dict[str, int]] = {}
+        for e in self.episodes:
+            for failure in filter(None, e.failure.split("; ")):
+                where, why = failure.split(": ", 1) if failure.startswith("stage") else ("during a move", failure)
+                why = re.sub(r"-?\d+(\.\d+)?", "#", why.split(": ", 1)[-1] if where == "during a move" else why)
+                group = out.setdefault(where, {})
+                group[why] = group.get(why, 0) + 1
+        return {k: dict(sorted(v.items(), key=lambda kv: -kv[1])) for k, v in sorted(out.items())}
+
     def outcomes(self) -> list[tuple]:
         return [e.outcome() for e in self.episodes]
 
@@ -115,10 +127,16 @@ class Results:
 
     @classmethod
     def from_json(cls, path) -> "Results":
-        data = json.loads(Path(path).read_text())
+        data = read_json(path, "results")
+        if not isinstance(data, dict):
+            raise FileFormatError(f"results {path}: expected a JSON object with 'summary' and 'episodes'")
+        require_keys(data, ("summary", "episodes"), path, "results")
         s = data["summary"]
-        eps = [EpisodeResult(**{**e, "success": {int(k): v for k, v in e["success"].items()}})
-               for e in data["episodes"]]
+        try:
+            eps = [EpisodeResult(**{**e, "success": {int(k): v for k, v in e["success"].items()}})
+                   for e in data["episodes"]]
+        except (TypeError, KeyError, ValueError, AttributeError) as e:
+            raise FileFormatError(f"results {path}: not lacectl evaluation results ({type(e).__name__}: {e})") from e
         return cls(s["policy"], s["kind"], s["stage"], s["conditions"], s["backend"], s["executor"],
                    s["workers"], s["wall_time_s"], eps)
 

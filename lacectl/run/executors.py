@@ -250,6 +250,26 @@ class _RayRunner(_EpisodeRunner):
         return self.error
 
 
+RAY_CONNECT_TIMEOUT = 5.0      # s: Ray itself retries an address nothing answers at for many minutes
+
+
+def _probe_ray_address(address: str, timeout: float = RAY_CONNECT_TIMEOUT) -> None:
+    """A WorkerError at once if nothing accepts a connection at a 'host:port' (or 'ray://host:port')
+    address; 'auto', 'local' and what does not parse are left to Ray."""
+    import socket
+    text = address[len("ray://"):] if address.startswith("ray://") else address
+    host, sep, port = text.rpartition(":")
+    if address in ("auto", "local") or not sep or not port.isdigit():
+        return
+    host = host.strip("[]")
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout).close()
+    except OSError as e:
+        raise WorkerError(f"--address {address!r}: cannot connect to a Ray cluster there (nothing accepts a "
+                          f"connection within {timeout:g} s: {e.strerror or type(e).__name__}); start one with "
+                          f"`ray start --head`, or leave --address out for a local Ray") from e
+
+
 class RayExecutor(SerialExecutor):
     """Ray actors, one system each: a local Ray (address=None) or a running cluster's address."""
     name = "ray"
@@ -264,6 +284,8 @@ class RayExecutor(SerialExecutor):
             raise ConfigError("RayExecutor: backend is required (e.g. 'pybullet', 'mujoco')")
         self.ray = ray
         if not ray.is_initialized():
+            if address:
+                _probe_ray_address(address)
             try:
                 if address:
                     ray.init(address=address, logging_level="ERROR")

@@ -105,6 +105,14 @@ class EpisodeLoop:
             self.fail(f"move {t}: simulation diverged: {res.reason}")
             return obs, res
         for stage in self.task.ending_after(t + 1):
+            settle = self.task.settle(stage)
+            if settle > 0:      # the grippers hold still first; the episode's last observation is after it
+                held = self.system.hold(settle)
+                obs = traj.observations[-1] = self.system.observe()
+                traj.sim_time[-1] += held.duration
+                if held.diverged:
+                    self.fail(f"stage {stage}: simulation diverged while the grippers held: {held.reason}")
+                    return obs, held
             ok, why = self.task.judge(stage, self.system, obs)
             traj.success[stage] = ok
             if not ok:

@@ -1,6 +1,7 @@
 """Render a rollout to PNG frames and an animated GIF."""
 from __future__ import annotations
 
+import numbers
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +14,11 @@ class FrameRecorder:
     """A rollout callback that renders every `every` sim seconds into `folder`."""
 
     def __init__(self, folder, every: float = 0.1, width: int = 640, height: int = 480, camera=None):
+        if isinstance(every, bool) or not isinstance(every, numbers.Real) or not (np.isfinite(every) and every > 0):
+            raise ConfigError(f"every = {every!r}: expected a positive number of sim seconds between frames")
+        for name, v in (("width", width), ("height", height)):
+            if isinstance(v, bool) or int(v) != v or v < 1:
+                raise ConfigError(f"{name} = {v!r}: expected a positive number of pixels")
         self.folder = Path(folder)
         self.folder.mkdir(parents=True, exist_ok=True)
         self.every, self.width, self.height, self.camera = every, width, height, camera

@@ -22,12 +22,13 @@ MAX_WIDTH_CHANGE = 0.2  # m per move
 
 def _real_array(value, shapes: tuple, what: str, error) -> np.ndarray:
     """`value` as a float array of one of `shapes` (the first is kept), finite and real, or `error`."""
-    if np.iscomplexobj(value):
-        raise error(f"{what}: complex entries {np.asarray(value).tolist()}; expected real numbers")
     try:
-        a = np.asarray(value, dtype=float)
+        complex_entries = np.iscomplexobj(value)          # raises too for a ragged list
+        a = None if complex_entries else np.asarray(value, dtype=float)
     except (TypeError, ValueError) as e:
         raise error(f"{what}: not an array of numbers ({e})") from None
+    if complex_entries:
+        raise error(f"{what}: complex entries {np.asarray(value).tolist()}; expected real numbers")
     if a.shape not in shapes:
         raise error(f"{what}: expected shape {' or '.join(map(str, shapes))}, got {a.shape}")
     if not np.all(np.isfinite(a)):

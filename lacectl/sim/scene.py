@@ -173,11 +173,13 @@ class SceneConfig:
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> "SceneConfig":
+        """A scene file (lacectl.files.read_yaml: plain YAML only); an empty file is the defaults."""
+        from lacectl.files import read_yaml
+        data = read_yaml(path, "scene", allow_empty=True)
         try:
-            data = yaml.safe_load(Path(path).read_text())
-        except yaml.YAMLError as e:
-            raise ConfigError(f"{path}: malformed YAML: {e}") from e
-        return cls.from_dict(data)
+            return cls.from_dict(data)
+        except ConfigError as e:
+            raise ConfigError(f"scene {path}: {e}") from e
 
     def to_yaml(self, path: str | Path | None = None) -> str:
         text = yaml.safe_dump(self.to_dict(), sort_keys=False)

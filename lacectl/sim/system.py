@@ -162,6 +162,11 @@ class ShoeSystem(abc.ABC):
             return MoveResult(False, True, reason, self._time - t0, max_contacts)
         return MoveResult(False, False, "time limit: grippers still moving", self._time - t0, max_contacts)
 
+    def hold(self, seconds: float) -> MoveResult:
+        """Let the physics run `seconds` with every gripper holding its commanded pose (e.g. to see whether a
+        knot stays tied); divergence is reported as in a move."""
+        return self._run(seconds, stop_when_settled=False)
+
     def sim_time(self) -> float:
         return self._time
 

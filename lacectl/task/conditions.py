@@ -16,6 +16,7 @@ import numpy as np
 import yaml
 
 from lacectl.errors import ConfigError, FileFormatError
+from lacectl.files import read_yaml, require_keys
 from lacectl.sim.inputs import InitialCondition
 
 TRANSLATION_RANGE = 0.02
@@ -42,15 +43,19 @@ def load_condition_set(name_or_path: str) -> list[InitialCondition]:
     """The named set ('benchmark', 'heldout') or a YAML file of the same format."""
     path = _set_path(name_or_path) if name_or_path in NAMED_SETS else Path(name_or_path)
     if not path.is_file():
-        raise FileFormatError(f"condition set {name_or_path!r}: no such set or file; "
-                                f"named sets: {NAMED_SETS}")
-    data = yaml.safe_load(path.read_text())
+        why = "is a folder, expected a file" if path.is_dir() else "no such set or file"
+        raise FileFormatError(f"condition set {name_or_path!r}: {why}; named sets: {NAMED_SETS}")
+    data = require_keys(read_yaml(path, "condition set"), ("name", "conditions"), path, "condition set")
+    rows = data["conditions"]
+    if not isinstance(rows, list):
+        raise FileFormatError(f"condition set {path}: 'conditions' is a {type(rows).__name__}, expected a list "
+                              f"of [left, right] rows of dx dy dz roll pitch yaw")
+    if not rows:
+        raise FileFormatError(f"condition set {path}: 'conditions' is empty; expected at least one condition")
     try:
-        rows = data["conditions"]
-        return [InitialCondition(np.array(r, dtype=float), f"{data['name']}-{i}")
-                for i, r in enumerate(rows)]
-    except (KeyError, TypeError) as e:
-        raise ConfigError(f"{path}: not a condition set (needs 'name' and 'conditions'): {e}") from e
+        return [InitialCondition(r, f"{data['name']}-{i}") for i, r in enumerate(rows)]
+    except ConfigError as e:
+        raise ConfigError(f"condition set {path}: {e}") from e
 
 
 def resolve_conditions(conditions) -> tuple[str, list[InitialCondition]]:

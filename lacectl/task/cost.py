@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lacectl.errors import ConfigError
+from lacectl.errors import ConfigError, FileFormatError
 
 
 DIVERGED_COST = 1e6   # the cost of a state that is no longer finite
@@ -61,8 +61,13 @@ class DemonstrationCost:
         y = traj.y
         return np.array([self(y[t], t) for t in range(min(len(y), self.horizon))])
 
-    def save(self, path) -> None:
+    def save(self, path) -> Path:
+        """Write the cost as an .npz; returns the path written (".npz" is added where `path` lacks it)."""
+        path = Path(path)
+        if not path.name.endswith(".npz"):
+            path = path.with_name(path.name + ".npz")
         np.savez_compressed(path, references=self.references, meta=json.dumps(self.meta))
+        return path
 
     def of_episode(self, traj) -> tuple[float, float, list]:
         """(final, total, per step) cost of an episode.
@@ -86,5 +91,11 @@ class DemonstrationCost:
 
     @classmethod
     def load(cls, path) -> "DemonstrationCost":
-        with np.load(Path(path), allow_pickle=False) as f:
-            return cls(f["references"], json.loads(str(f["meta"])))
+        """A cost file written by save (lacectl.files.read_npz: plain arrays only)."""
+        from lacectl.files import npz_json, read_npz
+        f = read_npz(path, "cost", ("references", "meta"))
+        meta = npz_json(f, "meta", path, "cost")
+        try:
+            return cls(f["references"], meta)
+        except (ValueError, TypeError) as e:          # ConfigError included
+            raise FileFormatError(f"cost {path}: {e}") from e

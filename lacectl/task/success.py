@@ -1,10 +1,18 @@
-"""Success checks: stage 1 (both laces lifted) geometrically, the full tie topologically.
+"""Success checks: stage 1 (both laces lifted) geometrically, the first throw topologically.
 
 Stage 1 (thesis Fig. 4-4): each lace is held up by its own gripper, i.e. the
 lace touches that gripper and the lace keypoint nearest the gripper is above
-the shoe top. The tie: crossings between the two laces' keypoint curves in a
-projection, with over/under and sign (a Gauss code), and whether the laces
-wrap each other (net signed crossings of at least one full twist).
+the shoe top. Stage 2, the first throw (the half knot of thesis Fig. 2-1),
+judged independently of any viewing direction (docs/knots.md): the two laces,
+each from the shoe to its tip, wind round each other by a Gauss linking
+integral |Lk| >= FIRST_THROW_LINK (calibrated on hand-built curves: hanging
+apart ~0, crossed once 0.42-0.51, wrapped once 0.86-0.98, twice 1.76-1.94), and
+they cross within FIRST_THROW_REACH of the shoe top; the stage is judged after
+the grippers have held still for STAGES[2].settle seconds (lacectl.task.task).
+
+The old check (laces_wrap, tie_success: net signed crossings of at least one
+full twist in one of three axis projections) is kept as a diagnostic only: it
+sees a wrap from a lucky side, not a knot.
 """
 from __future__ import annotations
 
@@ -13,8 +21,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from lacectl.sim.lace_geometry import N_KEYPOINTS
+from lacectl.task.knots import FIRST_THROW_LINK, check_first_throw, knot_invariants
 
 MID = N_KEYPOINTS // 2  # keypoint 27 is the middle of the connector
+FIRST_THROW_REACH = 0.15  # m from the shoe top's centre: a throw tight against the shoe, not a wrap in the air
 
 
 def lace_halves(keypoints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -102,7 +112,29 @@ def laces_lifted(system, obs) -> tuple[bool, str]:
     return stage1_success(obs, system.gripper_lace_contacts(), shoe.center[2] + shoe.radius)
 
 
-def laces_wrapped(system, obs) -> tuple[bool, str]:
-    """Stage 2's check: the laces wrap each other seen along some axis (tie_success)."""
-    ok = tie_success(obs)
-    return ok, "" if ok else "the laces do not wrap each other"
+def shoe_top(scene) -> np.ndarray:
+    """The centre of the shoe's top: where a throw should sit."""
+    c = scene.shoe.center
+    return np.array([c[0], c[1], c[2] + scene.shoe.radius])
+
+
+def first_throw(system, obs) -> tuple[bool, str]:
+    """Stage 2's check: the laces' first throw, tight against the shoe (module docstring)."""
+    r = check_first_throw(obs.keypoints, shoe_top(system.scene), FIRST_THROW_REACH, shoe_index=MID)
+    if abs(r.linking) < FIRST_THROW_LINK:
+        return False, (f"no first throw: the laces wind round each other by |Lk| = {abs(r.linking):.3f}, "
+                       f"a throw needs {FIRST_THROW_LINK}")
+    if not r.ok:
+        return False, (f"the throw is not at the shoe: the laces cross {r.distance:.2f} m from its top "
+                       f"(at most {FIRST_THROW_REACH})")
+    return True, ""
+
+
+def tie_numbers(system, obs) -> dict:
+    """What the tie checks measure, for reports and pictures: the laces' linking integral, how far from the
+    shoe top they cross, the whole lace's knot invariants, and the old axis-projection wrap (a diagnostic)."""
+    r = check_first_throw(obs.keypoints, shoe_top(system.scene), FIRST_THROW_REACH, shoe_index=MID)
+    inv = knot_invariants(obs.keypoints)
+    return {"linking": float(r.linking), "crossing_from_shoe_top_m": float(r.distance),
+            "whole_lace": inv.name, "determinant": inv.determinant, "v2": inv.v2, "v3": inv.v3,
+            "axis_wrap": bool(tie_success(obs))}

@@ -4,9 +4,10 @@ In the spirit of dm_control's Physics / Task / Environment split: a ShoeSystem i
 the physics, a Task says what counts as doing well in it, and one episode loop
 (lacectl.run.episode) drives the two for `rollout()` and the Gymnasium env alike.
 
-A stage is judged once, after the move where it ends. Its check sees the system
-and the observation after that move and answers (success, why not). A new stage
-or check is one entry in STAGES.
+A stage is judged once, after the move where it ends (and, where it asks, after
+the grippers have held still a while). Its check sees the system and the
+observation then and answers (success, why not). A new stage or check is one
+entry in STAGES.
 """
 from __future__ import annotations
 
@@ -17,18 +18,20 @@ import numpy as np
 
 from lacectl.errors import ConfigError
 from lacectl.task.cost import DIVERGED_COST, DemonstrationCost
-from lacectl.task.success import laces_lifted, laces_wrapped
+from lacectl.task.success import first_throw, laces_lifted
 
 
 @dataclass(frozen=True)
 class StageSpec:
-    """A stage of the tie: its name and its check(system, observation) -> (success, why not)."""
+    """A stage of the tie: its name, its check(system, observation) -> (success, why not), and how long
+    the grippers hold still before it is judged (0: judged as the stage's last move ends)."""
     name: str
     check: Callable
+    settle: float = 0.0
 
 
 STAGES = {1: StageSpec("lift both laces", laces_lifted),
-          2: StageSpec("tie", laces_wrapped)}
+          2: StageSpec("first throw", first_throw, settle=1.0)}
 
 
 class Task:
@@ -78,6 +81,11 @@ class Task:
     def ending_after(self, moves_done: int) -> list[int]:
         """The stages judged once `moves_done` moves have run."""
         return [s for s, end in self.stage_ends.items() if end == moves_done]
+
+    @staticmethod
+    def settle(stage: int) -> float:
+        """Seconds the grippers hold still before `stage` is judged."""
+        return STAGES[stage].settle
 
     @staticmethod
     def judge(stage: int, system, observation) -> tuple[bool, str]:

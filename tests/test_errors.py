@@ -1,0 +1,341 @@
+"""Bad input gives a clear lacectl error naming the bad value or file, never a raw traceback.
+
+One test per case: the CLI through lacectl.cli.main (the message on stderr, exit status 2), the
+Python API otherwise. Every test asserts the specific fragment of the message, so each can fail.
+"""
+import json
+import zipfile
+
+import numpy as np
+import pytest
+import torch
+
+from lacectl.cli import main
+from lacectl.errors import (CheckpointError, ConfigError, DatasetError, FileFormatError, LacectlError, MoveError,
+                            UnknownBackendError, WorkerError)
+
+
+def _cli_error(capsys, argv) -> str:
+    """Run the CLI; it must refuse with status 2 and a `lacectl: error:` line. Returns stderr."""
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("lacectl: error: ") and "Traceback" not in err, err
+    return err
+
+
+def _usage_error(capsys, argv) -> str:
+    """Run the CLI; argparse must refuse the argument (exit 2) before anything runs. Returns stderr."""
+    with pytest.raises(SystemExit) as e:
+        main(argv)
+    assert e.value.code == 2
+    return capsys.readouterr().err
+
+
+def _search(path, tmp_path):
+    """`lacectl search` with a fixed condition set: the set is read before any episode runs."""
+    return ["search", "--fixed-conditions", str(path), "--executor", "serial", "--out", str(tmp_path / "search")]
+
+
+# --- condition sets -----------------------------------------------------------------------------------
+
+def test_a_truncated_condition_set_names_the_file_and_line(tmp_path, capsys):
+    path = tmp_path / "cut.yaml"
+    path.write_text("name: cut\nconditions:\n  - [[0.01, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0,")
+    err = _cli_error(capsys, _search(path, tmp_path))
+    assert f"condition set {path}: malformed YAML at line 3" in err
+
+
+def test_an_empty_condition_set_is_refused(tmp_path, capsys):
+    path = tmp_path / "none.yaml"
+    path.write_text("name: none\nconditions: []\n")
+    err = _cli_error(capsys, _search(path, tmp_path))
+    assert f"condition set {path}: 'conditions' is empty" in err
+
+
+def test_an_empty_fixed_conditions_file_is_refused(tmp_path, capsys):
+    path = tmp_path / "blank.yaml"
+    path.write_text("")
+    err = _cli_error(capsys, _search(path, tmp_path))
+    assert f"condition set {path}: an empty file" in err
+
+
+def test_conditions_pointing_at_a_folder(tmp_path, capsys):
+    err = _cli_error(capsys, ["plot", "predicted", "--conditions", str(tmp_path)])
+    assert f"condition set '{tmp_path}': is a folder, expected a file; named sets: ('benchmark', 'heldout')" in err
+
+
+def test_a_condition_of_the_wrong_shape_names_the_file_and_the_condition(tmp_path):
+    from lacectl.task.conditions import load_condition_set
+    path = tmp_path / "short.yaml"
+    path.write_text("name: short\nconditions:\n  - [[0, 0, 0, 0, 0, 0], [0, 0, 0]]\n")
+    with pytest.raises(ConfigError, match=r"short.yaml: initial condition 'short-0'"):
+        load_condition_set(str(path))
+
+
+# --- scenes ----------------------------------------------------------------------------------------------
+
+def test_scene_pointing_at_a_folder(tmp_path, capsys):
+    err = _cli_error(capsys, ["demo", "--scene", str(tmp_path)])
+    assert f"scene {tmp_path}: is a folder, expected a file" in err
+
+
+def test_malformed_scene_yaml(tmp_path, capsys):
+    path = tmp_path / "scene.yaml"
+    path.write_text("lace:\n  radius: [0.01\nsim: {}\n")
+    err = _cli_error(capsys, ["demo", "--scene", str(path)])
+    assert f"scene {path}: malformed YAML at line" in err
+
+
+def test_a_bad_scene_value_names_the_file_and_the_field(tmp_path):
+    from lacectl import SceneConfig
+    path = tmp_path / "scene.yaml"
+    path.write_text("lace: {radius: -1}\n")
+    with pytest.raises(ConfigError, match=r"scene .*scene.yaml: scene.lace.radius = -1"):
+        SceneConfig.from_yaml(path)
+
+
+def test_an_unknown_pybullet_key_is_named():
+    import lacectl
+    from lacectl import SceneConfig
+    with pytest.raises(ConfigError, match=r"scene.backend.pybullet: 'foo'"):
+        lacectl.make_system("pybullet", SceneConfig.from_dict({"backend": {"pybullet": {"foo": 1}}}))
+
+
+def test_a_mujoco_solref_that_is_not_numbers_is_named():
+    import lacectl
+    from lacectl import SceneConfig
+    with pytest.raises(ConfigError, match=r"scene.backend.mujoco.solref = 'fast': expected a list of 2 numbers"):
+        lacectl.make_system("mujoco", SceneConfig.from_dict({"backend": {"mujoco": {"solref": "fast"}}}))
+
+
+# --- datasets and costs ----------------------------------------------------------------------------------
+
+def _tiny_dataset(E=4, T=2, obs=3):
+    from lacectl.ais.dataset import FORMAT, AISDataset
+    rng = np.random.default_rng(0)
+    return AISDataset(rng.standard_normal((E, T + 1, obs)), rng.standard_normal((E, T, 2)), rng.random((E, T + 1)),
+                      np.ones(E, bool), rng.standard_normal((1, T + 1, obs)),
+                      {"format": FORMAT, "demonstration": "tiny", "seed": 0, "episodes": E, "horizon": T})
+
+
+def _cost(tmp_path):
+    from lacectl.task.cost import DemonstrationCost
+    return DemonstrationCost(np.zeros((2, 3, 4)), {"backend": "pybullet"}).save(tmp_path / "cost.npz")
+
+
+def test_a_truncated_dataset_npz(tmp_path):
+    from lacectl.ais.dataset import AISDataset
+    path = tmp_path / "data.npz"
+    _tiny_dataset().save(path)
+    path.write_bytes(path.read_bytes()[:200])
+    with pytest.raises(DatasetError, match=r"dataset .*data.npz: unreadable, not an .npz archive"):
+        AISDataset.load(path)
+
+
+def test_a_dataset_npz_corrupt_inside_a_member(tmp_path):
+    """The zip's directory is intact but a member's compressed bytes are not (zlib.error / bad CRC today)."""
+    from lacectl.ais.dataset import AISDataset
+    path = tmp_path / "data.npz"
+    _tiny_dataset(E=50).save(path)
+    with zipfile.ZipFile(path) as z:
+        info = z.getinfo("y.npy")
+    raw = bytearray(path.read_bytes())
+    start = info.header_offset + 30 + len(info.filename) + len(info.extra)
+    raw[start + info.compress_size // 2: start + info.compress_size // 2 + 64] = b"\xff" * 64
+    path.write_bytes(bytes(raw))
+    with pytest.raises(DatasetError, match=r"data.npz: member 'y' is unreadable \(truncated or corrupt"):
+        AISDataset.load(path)
+
+
+def test_a_truncated_cost_npz(tmp_path):
+    from lacectl.task.cost import DemonstrationCost
+    path = _cost(tmp_path)
+    path.write_bytes(path.read_bytes()[:-30])
+    with pytest.raises(FileFormatError, match=r"cost .*cost.npz: unreadable"):
+        DemonstrationCost.load(path)
+
+
+def test_an_npz_missing_keys_names_them(tmp_path):
+    from lacectl.ais.dataset import AISDataset
+    from lacectl.task.cost import DemonstrationCost
+    np.savez(tmp_path / "refs.npz", references=np.zeros((1, 3, 4)))
+    with pytest.raises(FileFormatError, match=r"cost .*refs.npz: missing 'meta' \(it holds \['references'\]\)"):
+        DemonstrationCost.load(tmp_path / "refs.npz")
+    with pytest.raises(DatasetError, match=r"dataset .*refs.npz: missing 'y', 'u', 'c', 'success', 'meta'"):
+        AISDataset.load(tmp_path / "refs.npz")
+
+
+def test_a_dataset_of_inconsistent_shapes(tmp_path):
+    from lacectl.ais.dataset import AISDataset
+    d = _tiny_dataset()
+    d.u = d.u[:, :1]
+    d.save(tmp_path / "data.npz")
+    with pytest.raises(DatasetError, match=r"data.npz: inconsistent shapes .*'u': \(4, 1, 2\)"):
+        AISDataset.load(tmp_path / "data.npz")
+
+
+# --- training -------------------------------------------------------------------------------------------
+
+def test_train_refuses_an_unknown_device(tmp_path, capsys):
+    err = _cli_error(capsys, ["train", "--device", "tpu", "--data", str(tmp_path / "none.npz")])
+    assert "device = 'tpu': expected auto, cpu, cuda, cuda:N or mps" in err
+
+
+def test_train_refuses_a_cuda_device_that_is_not_there(tmp_path):
+    from lacectl.ais.model import ModelConfig
+    from lacectl.ais.training import TrainConfig, Trainer
+    n = torch.cuda.device_count()
+    with pytest.raises(ConfigError, match=rf"device = 'cuda:{n}': no such CUDA device here \({n} found\)"):
+        Trainer(_tiny_dataset(E=20), tmp_path, TrainConfig(device=f"cuda:{n}"),
+                ModelConfig(obs_dim=3, act_dim=2, horizon=2, latent=2, hidden=[4]))
+
+
+def test_a_trained_model_missing_keys(tmp_path):
+    from lacectl.ais.model import AISModel, ModelConfig
+    from lacectl.ais.training import load_trained
+    AISModel(ModelConfig(obs_dim=3, act_dim=2, horizon=2, latent=2, hidden=[4])).save(tmp_path / "best.pt")
+    with pytest.raises(FileFormatError, match=r"best.pt: missing 'train_config', 'dataset', 'split'"):
+        load_trained(tmp_path)
+
+
+def test_a_training_checkpoint_missing_keys(tmp_path):
+    from lacectl.ais.model import ModelConfig
+    from lacectl.ais.training import TrainConfig, Trainer
+    torch.save({"fingerprint": {}, "model": {}}, tmp_path / "last.pt")
+    trainer = Trainer(_tiny_dataset(E=20), tmp_path, TrainConfig(epochs=1),
+                      ModelConfig(obs_dim=3, act_dim=2, horizon=2, latent=2, hidden=[4]))
+    with pytest.raises(CheckpointError, match=r"training checkpoint .*last.pt: missing 'opt', 'sched', 'history'"):
+        trainer.fit(resume=True, progress=None)
+
+
+def test_a_model_whose_weights_do_not_fit_its_config(tmp_path):
+    from lacectl.ais.model import AISModel, ModelConfig
+    m = AISModel(ModelConfig(obs_dim=3, act_dim=2, horizon=2, latent=2, hidden=[4]))
+    ckpt = m.checkpoint()
+    ckpt["config"]["latent"] = 5
+    torch.save(ckpt, tmp_path / "m.pt")
+    with pytest.raises(FileFormatError, match=r"model .*m.pt: not an AIS model checkpoint .*RuntimeError"):
+        AISModel.load(tmp_path / "m.pt")
+
+
+# --- plots ----------------------------------------------------------------------------------------------
+
+def test_plot_predicted_refuses_a_condition_out_of_range_before_reading_anything(tmp_path, capsys):
+    err = _cli_error(capsys, ["plot", "predicted", "--condition", "500", "--data", str(tmp_path / "none.npz")])
+    assert "--condition 500: the heldout set has conditions 0 to 99" in err
+
+
+def test_plot_predicted_refuses_n_0(capsys):
+    err = _usage_error(capsys, ["plot", "predicted", "--n", "0"])
+    assert "argument --n: 0: expected an integer >= 1" in err
+
+
+# --- counts and numbers on the command line ------------------------------------------------------------
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["dataset", "--episodes", "0"], "argument --episodes: 0: expected an integer >= 1"),
+    (["search", "--samples", "0"], "argument --samples: 0: expected an integer >= 1"),
+    (["cost", "--samples", "-1"], "argument --samples: -1: expected an integer >= 0"),
+    (["search", "--popsize", "1"], "argument --popsize: 1: expected an integer >= 2"),
+    (["search", "--generations", "0"], "argument --generations: 0: expected an integer >= 1"),
+    (["benchmark", "--workers", "0"], "argument --workers: 0: expected an integer >= 1"),
+    (["train", "--epochs", "0"], "argument --epochs: 0: expected an integer >= 1"),
+    (["train", "--batch-size", "many"], "argument --batch-size: 'many': expected an integer >= 1"),
+    (["demo", "--condition", "-3"], "argument --condition: -3: expected an integer >= 0"),
+    (["search", "--sigma0", "0"], "argument --sigma0: 0: expected a positive number"),
+    (["search", "--max-wall-time", "nan"], "argument --max-wall-time: nan: expected a positive number"),
+])
+def test_counts_and_numbers_are_refused_before_anything_runs(capsys, argv, fragment):
+    assert fragment in _usage_error(capsys, argv)
+
+
+# --- demo -----------------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("every", ["0", "-0.5"])
+def test_demo_refuses_a_frame_interval_that_is_not_positive(capsys, tmp_path, every):
+    err = _usage_error(capsys, ["demo", "--render", str(tmp_path), "--frame-every", every])
+    assert f"argument --frame-every: {every}: expected a positive number" in err
+
+
+def test_the_frame_recorder_refuses_a_frame_interval_that_is_not_positive(tmp_path):
+    from lacectl.sim.frames import FrameRecorder
+    with pytest.raises(ConfigError, match=r"every = 0: expected a positive number of sim seconds"):
+        FrameRecorder(tmp_path, every=0)
+    with pytest.raises(ConfigError, match=r"every = -1.0"):
+        FrameRecorder(tmp_path, every=-1.0)
+
+
+# --- moves and the Gymnasium env -------------------------------------------------------------------------
+
+def test_a_complex_move_is_a_move_error():
+    from lacectl.sim.inputs import Move
+    with pytest.raises(MoveError, match=r"^move '': complex entries \[1j, .*\]; expected real numbers"):
+        Move(np.full(8, 1j))
+
+
+@pytest.fixture(scope="module")
+def env():
+    import gymnasium
+
+    import lacectl.envs  # noqa: F401  registers lacectl/Shoe-v0
+    e = gymnasium.make("lacectl/Shoe-v0", stage=1)
+    yield e
+    e.close()
+
+
+def test_a_wrong_shape_action(env):
+    env.reset(seed=0)
+    with pytest.raises(MoveError, match=r"action: expected 8 real numbers .*got shape \(7,\)"):
+        env.step(np.zeros(7, dtype=np.float32))
+
+
+@pytest.mark.parametrize("index", [200, -1])
+def test_a_condition_index_out_of_range(env, index):
+    with pytest.raises(ConfigError, match=rf"options\['condition'\] = {index}: expected an InitialCondition or a "
+                                          r"benchmark index 0 to 99"):
+        env.reset(options={"condition": index})
+
+
+# --- cost -----------------------------------------------------------------------------------------------
+
+def test_cost_reports_the_file_it_actually_wrote(tmp_path, capsys, monkeypatch):
+    from lacectl.run import evaluation
+    from lacectl.task.cost import DemonstrationCost
+    fake = DemonstrationCost(np.zeros((1, 5, 183)), {"backend": "pybullet"})
+    monkeypatch.setattr(evaluation, "build_demonstration_cost", lambda *a, **k: fake)    # no episodes run
+    out = tmp_path / "mycost"
+    assert main(["cost", "--samples", "0", "--executor", "serial", "--out", str(out)]) == 0
+    assert f"wrote {out}.npz: 1 reference trajectories" in capsys.readouterr().out
+    assert (tmp_path / "mycost.npz").is_file() and not out.exists()
+    assert fake.save(tmp_path / "again.npz") == tmp_path / "again.npz"
+
+
+# --- backends and workers ---------------------------------------------------------------------------------
+
+def test_benchmark_refuses_an_unknown_backend_before_writing_anything(tmp_path, capsys):
+    err = _cli_error(capsys, ["benchmark", "--backend", "nosuch", "--out", str(tmp_path / "bench")])
+    assert err.startswith("lacectl: error: unknown backend 'nosuch'; installed backends:") and "pybullet" in err
+    assert not (tmp_path / "bench").exists()
+    assert issubclass(UnknownBackendError, LacectlError)
+
+
+def test_an_unreachable_ray_address_is_a_worker_error_at_once():
+    pytest.importorskip("ray")
+    import time
+
+    from lacectl.run.executors import make_executor
+    t = time.perf_counter()
+    with pytest.raises(WorkerError, match=r"--address '127.0.0.1:1': cannot connect to a Ray cluster there"):
+        make_executor("ray", backend="pybullet", address="127.0.0.1:1")
+    assert time.perf_counter() - t < 20
+
+
+# --- search history ---------------------------------------------------------------------------------------
+
+def test_a_malformed_search_history_names_the_file(tmp_path):
+    from lacectl.search import recorded_backend
+    (tmp_path / "history.json").write_text('{"fingerprint": {"backend": "pybullet"')
+    with pytest.raises(CheckpointError, match=r"search history .*history.json: malformed JSON at line 1"):
+        recorded_backend(tmp_path)
+    (tmp_path / "history.json").write_text(json.dumps({"fingerprint": {"backend": "mujoco"}}))
+    assert recorded_backend(tmp_path) == "mujoco"
