@@ -132,3 +132,50 @@ def test_the_spec_names_every_entry_of_y_and_u(system):
         np.testing.assert_array_equal(y[spec.GRIPPER_ROTATION[arm]], np.r_[R[:, 0], R[:, 1]])
     assert spec.OBS_NAMES[spec.GRIPPER_POSITION[1].start] == "right_gripper.x"
     assert spec.ACT_NAMES == [f"{a}.{f}" for a in ("left", "right") for f in ("dx", "dy", "dz", "dw")]
+
+
+class _Keypoints:
+    def __init__(self, keypoints):
+        self.keypoints = keypoints
+
+
+def test_the_first_throw_is_judged_by_linking_near_the_shoe(system):
+    """Stage 2's check on hand-built laces over this shoe: wrapped once passes, crossed once and untouched
+    do not, and a wrap lifted far above the shoe is not a throw at the shoe."""
+    from lacectl.task.knot_curves import two_laces
+    from lacectl.task.knots import whole_lace
+    judge = lambda kp: Task.judge(2, system, _Keypoints(kp))  # noqa: E731
+    top = system.scene.shoe.center[2] + system.scene.shoe.radius
+    wrapped = whole_lace(*two_laces(turns=1.0, shoe_top=top))
+    assert judge(wrapped) == (True, "")
+    for turns in (0.0, 0.5):
+        ok, why = judge(whole_lace(*two_laces(turns=turns, shoe_top=top)))
+        assert not ok and why.startswith("no first throw: the laces wind round each other by |Lk| = ")
+    ok, why = judge(wrapped + [0.0, 0.0, 0.5])
+    assert not ok and "not at the shoe" in why
+    assert Task.settle(2) > 0 and Task.settle(1) == 0
+
+
+def test_a_stage_that_settles_is_judged_after_the_hold(system):
+    """The grippers hold still before stage 2 is judged: the episode's last observation is after the hold."""
+    traj = rollout(system, OpenLoopPolicy([AWAY]), None, task=Task({2: 1}))
+    assert traj.success == {2: False} and "no first throw" in traj.failure
+    res_time = traj.sim_time[0]
+    plain = rollout(system, OpenLoopPolicy([AWAY]), None, task=Task(moves=1))
+    assert res_time == pytest.approx(plain.sim_time[0] + Task.settle(2), abs=2 * system.info.timestep)
+    assert not np.array_equal(traj.observations[-1].keypoints, plain.observations[-1].keypoints)
+
+
+def test_failures_are_grouped_by_where_they_happened():
+    from lacectl.run.evaluation import EpisodeResult, Results
+    both = ("stage 1: left gripper does not touch the left lace; move 8: simulation diverged: right lace broke "
+            "its joint limit: a joint at 1.50 rad, limit 1.0 rad")
+    eps = [EpisodeResult(0, "c0", {1: False, 2: False}, both, None, None, 0, 0, 12, 0, ""),
+           EpisodeResult(1, "c1", {1: True, 2: False}, "stage 2: no first throw: |Lk| = 0.09", None, None, 0, 0, 12, 0, ""),
+           EpisodeResult(2, "c2", {1: True, 2: True}, "", None, None, 0, 0, 12, 0, "")]
+    r = Results("p", "open-loop", "all", "benchmark", "pybullet", "serial", 1, 1.0, eps)
+    assert r.failures_by_stage() == {
+        "during a move": {"simulation diverged: right lace broke its joint limit: a joint at # rad, limit # rad": 1},
+        "stage 1": {"left gripper does not touch the left lace": 1},
+        "stage 2": {"no first throw: |Lk| = #": 1}}
+    assert r.successes() == 1 and r.successes(1) == 2 and sum(r.failures().values()) == 3
