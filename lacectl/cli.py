@@ -301,13 +301,18 @@ def _table(rows, args, backend) -> str:
         lines.append(f"| {res.kind} | {res.policy} | {res.successes()} / {res.n} |"
                      + "".join(f" {res.successes(st)} |" for st in stages if per_stage)
                      + f" {'-' if thesis is None else f'{thesis} / 100'} | {cost} | {s['episodes_per_s']:.2f} | "
-                     f"{'-' if fail is None else f'{fail[0]} ({fail[1]})'} |")
+                     f"{'-' if fail is None else _cell(f'{fail[0]} ({fail[1]})')} |")
     if per_stage:      # where each policy's episodes failed, grouped by stage
         for res, _ in rows:
             lines.append(f"\n{res.policy}, failures by where they happened (an episode can fail in several places):")
             for where, reasons in res.failures_by_stage().items():
                 lines += [f"- {where}: {why} ({n})" for why, n in reasons.items()]
     return head + "\n".join(lines)
+
+
+def _cell(text: str) -> str:
+    """Text safe inside a Markdown table cell (a reason may hold a '|', as in |Lk|)."""
+    return text.replace("|", "\\|")
 
 
 def _fmt(a):

@@ -97,3 +97,8 @@ def test_the_thesis_figure_stands_only_beside_its_own_setting():
     assert _thesis_row(demo, res("benchmark[:2]"), 1) is None
     assert _thesis_row(demo, res("benchmark"), "all") is None
     assert _thesis_row(demo.with_policy(demo.full_policy, name="searched"), res("benchmark"), 1) is None
+
+
+def test_a_reason_with_a_pipe_stays_inside_its_table_cell():
+    from lacectl.cli import _cell
+    assert _cell("no first throw: |Lk| = 0.1") == "no first throw: \\|Lk\\| = 0.1"
