@@ -8,9 +8,10 @@ description: >
   grippers start 4 cm further out than the original's (their fingers would
   touch the hanging laces otherwise), so move 1 reaches 3 cm further in
   (dy 0.075 instead of 0.045). Moves 4-11 are the original's, untuned. From
-  the nominal condition the laces end up wrapped (the tie check passes); from
-  the 100 benchmark conditions, 21 do, and 16 of the 50 runs that lift both
-  laces break a lace joint in stage 2 (docs/results.md, "Full demonstration").
+  the nominal condition they make no first throw (the laces' |Lk| is 0.675,
+  the check needs 0.75); from the 100 benchmark conditions 7 runs tie, and 16
+  of the 50 runs that lift both laces break a lace joint in stage 2
+  (docs/results.md, "The first throw, judged for real").
 moves:
   - {name: tilt up and align,          stage: 1, left: [0.05, 0, 0, 0],      right: [-0.05, 0, 0, 0]}
   - {name: go towards the shoe,        stage: 1, left: [0, 0.075, -0.04, 0], right: [0, -0.075, -0.04, 0]}
