@@ -38,25 +38,16 @@ def _search(path, tmp_path):
 
 # --- condition sets -----------------------------------------------------------------------------------
 
-def test_a_truncated_condition_set_names_the_file_and_line(tmp_path, capsys):
-    path = tmp_path / "cut.yaml"
-    path.write_text("name: cut\nconditions:\n  - [[0.01, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0,")
+@pytest.mark.parametrize("text, message", [
+    ("name: cut\nconditions:\n  - [[0.01, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0,", "malformed YAML at line 3"),  # truncated
+    ("name: none\nconditions: []\n", "'conditions' is empty"),
+    ("", "an empty file"),
+], ids=["truncated", "empty set", "empty file"])
+def test_a_bad_fixed_conditions_file_names_the_file_and_what_is_wrong(tmp_path, capsys, text, message):
+    path = tmp_path / "conditions.yaml"
+    path.write_text(text)
     err = _cli_error(capsys, _search(path, tmp_path))
-    assert f"condition set {path}: malformed YAML at line 3" in err
-
-
-def test_an_empty_condition_set_is_refused(tmp_path, capsys):
-    path = tmp_path / "none.yaml"
-    path.write_text("name: none\nconditions: []\n")
-    err = _cli_error(capsys, _search(path, tmp_path))
-    assert f"condition set {path}: 'conditions' is empty" in err
-
-
-def test_an_empty_fixed_conditions_file_is_refused(tmp_path, capsys):
-    path = tmp_path / "blank.yaml"
-    path.write_text("")
-    err = _cli_error(capsys, _search(path, tmp_path))
-    assert f"condition set {path}: an empty file" in err
+    assert f"condition set {path}: {message}" in err
 
 
 def test_conditions_pointing_at_a_folder(tmp_path, capsys):

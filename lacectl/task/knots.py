@@ -67,6 +67,21 @@ def _curve(points, name: str = "curve", min_points: int = 2) -> np.ndarray:
     return c
 
 
+def _point(value, name: str) -> np.ndarray:
+    """`value` as a finite 3-vector, or a ConfigError naming `name`."""
+    p = np.asarray(value, dtype=float)
+    if p.shape != (3,) or not np.isfinite(p).all():
+        raise ConfigError(f"{name} = {value!r}: expected three finite coordinates")
+    return p
+
+
+def _length(value, name: str) -> float:
+    """`value` as a positive finite length, or a ConfigError naming `name`."""
+    if not (np.isfinite(value) and value > 0):
+        raise ConfigError(f"{name} = {value!r}: must be a positive length")
+    return float(value)
+
+
 def _scale(c: np.ndarray) -> float:
     return float(np.linalg.norm(c.max(axis=0) - c.min(axis=0)))
 
@@ -561,11 +576,8 @@ def check_first_throw(curve, near_point, max_distance: float, shoe_index=None,
     and their closest approach away from the shoe lies within `max_distance` of `near_point`.
     """
     c = _curve(curve, min_points=3)
-    near = np.asarray(near_point, dtype=float)
-    if near.shape != (3,) or not np.isfinite(near).all():
-        raise ConfigError(f"near_point = {near_point!r}: expected three finite coordinates")
-    if not (np.isfinite(max_distance) and max_distance > 0):
-        raise ConfigError(f"max_distance = {max_distance!r}: must be a positive length")
+    near = _point(near_point, "near_point")
+    _length(max_distance, "max_distance")
     left, right = lace_halves(c, shoe_index)
     lk = linking_number(left, right)
     ca = closest_approach(left, right)
@@ -622,11 +634,8 @@ def find_loops(curve, core_center, core_radius: float, shoe_index=None):
     (length 0 when the tip is in the core).
     """
     c = _curve(curve, min_points=3)
-    centre = np.asarray(core_center, dtype=float)
-    if centre.shape != (3,) or not np.isfinite(centre).all():
-        raise ConfigError(f"core_center = {core_center!r}: expected three finite coordinates")
-    if not (np.isfinite(core_radius) and core_radius > 0):
-        raise ConfigError(f"core_radius = {core_radius!r}: must be a positive length")
+    centre = _point(core_center, "core_center")
+    _length(core_radius, "core_radius")
     k = _shoe(c, shoe_index)
     d = np.linalg.norm(c - centre, axis=1)
     tails, left, right = [0.0, 0.0], [], []
