@@ -125,7 +125,7 @@ def cmd_demo(args) -> int:
         gif = recorder.write_gif()
         print(f"wrote {len(recorder.paths)} frames and {gif}")
     system.close()
-    return 0 if traj.succeeded else 1
+    return 0      # it ran: the verdicts above are the result (a failed stage is not a failed command)
 
 
 def cmd_cost(args) -> int:
@@ -342,7 +342,8 @@ CONDITIONS_HELP = ("condition set: benchmark, heldout, a YAML file (lacectl.writ
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="lacectl", description="Robotic shoe tying: simulate, evaluate, optimize.")
     sub = ap.add_subparsers(dest="command", required=True)
-    d = sub.add_parser("demo", help="run the human demonstration and print each move")
+    d = sub.add_parser("demo", help="run the human demonstration and print each move and every stage's verdict "
+                       "(exit status 0 whenever it ran, whatever the verdicts)")
     d.add_argument("--backend", default=None, help=BACKEND_HELP)
     d.add_argument("--stage", type=_stage, default="all", help="1 (lift both laces) or all")
     d.add_argument("--condition", type=_count(0), default=None, help="index into the condition set (default: nominal)")

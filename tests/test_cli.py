@@ -20,6 +20,16 @@ def test_demo_on_mujoco_is_one_name_away(capsys):
     assert "mujoco" in out and "stage 1 (lift both laces): SUCCESS" in out
 
 
+def test_the_full_demo_prints_the_tie_verdict_with_its_numbers(capsys):
+    """MuJoCo's nominal full demonstration lifts both laces but makes no first throw (|Lk| about 0.09): the
+    command still succeeds, and says why the stage failed, with the numbers the check measured."""
+    assert main(["demo", "--backend", "mujoco"]) == 0
+    out = capsys.readouterr().out
+    assert "stage 1 (lift both laces): SUCCESS" in out and "stage 2 (first throw): failed" in out
+    assert "the laces' linking integral +0.09" in out and "the whole lace closed: unknot (det 1, v2 0, v3 0)" in out
+    assert "failure: stage 2: no first throw" in out
+
+
 def test_demo_renders_frames_and_gif(tmp_path, capsys):
     folder = tmp_path / "frames"
     assert main(["demo", "--stage", "1", "--render", str(folder), "--frame-every", "2.0"]) == 0
