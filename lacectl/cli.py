@@ -8,7 +8,7 @@ import time
 import numpy as np
 
 from lacectl import make_system
-from lacectl.sim.backends import available_backends
+from lacectl.sim.backends import agreed_backend, available_backends, backend_entry
 from lacectl.sim.inputs import InitialCondition
 from lacectl.task.conditions import resolve_conditions
 from lacectl.controllers.demonstration import resolve_demonstration
@@ -55,8 +55,17 @@ def _positive(text):
 
 def _known_backend(name) -> None:
     """An unknown --backend is an UnknownBackendError before anything is built or written."""
-    if name is not None and name not in available_backends():
-        make_system(name)        # raises the UnknownBackendError, naming the installed backends
+    if name is not None:
+        backend_entry(name)
+
+
+def _condition(args):
+    """Condition --condition of the --conditions set, or a ConfigError naming the valid range."""
+    _, conds = resolve_conditions(args.conditions)
+    if not 0 <= args.condition < len(conds):
+        raise ConfigError(f"--condition {args.condition}: the {args.conditions} set has conditions 0 to "
+                          f"{len(conds) - 1}")
+    return conds[args.condition]
 
 
 def _scene(args):
@@ -65,8 +74,7 @@ def _scene(args):
 
 def _system_and_demonstration(args):
     """The demonstration and the backend it runs on (--backend, else the one it records), then the system."""
-    if args.backend is not None and args.backend not in available_backends():
-        make_system(args.backend)        # the unknown-backend error, before anything else
+    _known_backend(args.backend)
     demo, backend = resolve_demonstration(args.demonstration or "open-loop", args.backend)
     return make_system(backend, _scene(args)), demo
 
@@ -74,15 +82,8 @@ def _system_and_demonstration(args):
 def cmd_demo(args) -> int:
     t0 = time.perf_counter()
     system, demo = _system_and_demonstration(args)
-    if args.condition is None:
-        ic = InitialCondition.nominal()
-    else:
-        _, conds = resolve_conditions(args.conditions)
-        if not 0 <= args.condition < len(conds):
-            raise ConfigError(f"--condition {args.condition}: the {args.conditions} set has "
-                             f"conditions 0 to {len(conds) - 1}")
-        ic = conds[args.condition]
-    print(f"built the {args.backend} shoe in {time.perf_counter() - t0:.2f} s; "
+    ic = InitialCondition.nominal() if args.condition is None else _condition(args)
+    print(f"built the {system.info.backend} shoe in {time.perf_counter() - t0:.2f} s; "
           f"demonstration {demo.name!r}, initial condition {ic.label!r}")
     recorder = None
     if args.render:
@@ -252,14 +253,11 @@ def cmd_plot(args) -> int:
         from lacectl.ais.analysis import predicted_vs_true
         from lacectl.controllers.mpc import AISMPC
         from lacectl.plots import plot_predicted_vs_true
-        _, conds = resolve_conditions(args.conditions)        # the arguments first, before any file is read
-        if not 0 <= args.condition < len(conds):
-            raise ConfigError(f"--condition {args.condition}: the {args.conditions} set has conditions 0 to "
-                              f"{len(conds) - 1}")
-        cond = conds[args.condition]
+        cond = _condition(args)                       # the arguments first, before any file is read
         data = AISDataset.load(args.data)
         mpc = AISMPC.from_checkpoint(args.models[0], horizon=data.horizon, demonstration=data.meta["demonstration"])
-        ex = make_executor(args.executor, args.workers, data.meta.get("backend") or "pybullet", address=args.address)
+        ex = make_executor(args.executor, args.workers, agreed_backend(dataset=data.meta.get("backend", "")),
+                           address=args.address)
         try:
             d = predicted_vs_true(mpc, cond, data.cost, ex, n=args.n, seed=args.seed)
         finally:

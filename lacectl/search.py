@@ -366,12 +366,11 @@ class CMAPolicySearch(CMASearch):
                  backend: str | None = None, scene=None, address=None, config: SearchConfig | None = None,
                  out=None):
         from lacectl.controllers.demonstration import resolve_demonstration
+        from lacectl.run.evaluation import recorded_backends
         from lacectl.run.executors import make_executor
         from lacectl.task.conditions import resolve_conditions
         from lacectl.task.cost import DemonstrationCost
-        recorded = {"executor": getattr(executor, "backend", ""),
-                    "cost": cost.meta.get("backend", "") if isinstance(cost, DemonstrationCost) else ""}
-        self.demo, backend = resolve_demonstration(demonstration, backend, **recorded)
+        self.demo, backend = resolve_demonstration(demonstration, backend, **recorded_backends(executor, cost))
         self.backend = backend
         self.stage = stage
         self.task = self.demo.task(stage)

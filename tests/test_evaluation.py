@@ -142,3 +142,11 @@ def test_ray_raises_a_worker_build_error_as_itself(closed):
             evaluate(closed, 1, executor="ray", workers=1, scene=SceneConfig.from_dict(BAD_SCENE))
     finally:
         ray.shutdown()
+
+
+def test_stored_results_load_including_those_from_before_total_costs_were_kept():
+    root = Path(__file__).resolve().parents[1] / "benchmarks" / "results"
+    old = Results.from_json(root / "table3_1" / "pybullet-open-loop-stage1-benchmark.json")
+    assert old.successes() == 50 and old.n == 100 and old.episodes[0].total_cost is None
+    new = Results.from_json(root / "full_tie_pybullet" / "pybullet-closed-loop-stageall-benchmark.json")
+    assert new.successes() == 15 and new.successes(1) == 100 and sum(new.failures_by_stage()["stage 2"].values()) == 54

@@ -109,11 +109,10 @@ def generate_dataset(out, demonstration=None, *, stage=1, episodes: int = 400,
     demonstration: an open-loop one, by default the backend's stage 1 in 7 sparse moves. backend:
     default the one the demonstration, executor or cost records (and a resumed file must agree)."""
     from lacectl.controllers.demonstration import resolve_demonstration
-    from lacectl.run.evaluation import build_demonstration_cost, run_jobs
+    from lacectl.run.evaluation import build_demonstration_cost, recorded_backends, run_jobs
     out = Path(out)
-    recorded = {"executor": getattr(executor, "backend", ""),
-                "cost": cost.meta.get("backend", "") if cost is not None else ""}
-    demo, backend = resolve_demonstration(demonstration or "open-loop-sparse7", backend, **recorded)
+    demo, backend = resolve_demonstration(demonstration or "open-loop-sparse7", backend,
+                                          **recorded_backends(executor, cost))
     policy = demo.policy(stage)
     T = len(policy)
     if int(episodes) != episodes or episodes < 1:

@@ -75,26 +75,35 @@ class Results:
             return sum(e.succeeded for e in self.episodes)
         return sum(bool(e.success.get(stage)) for e in self.episodes)
 
+    def _failures(self):
+        """Every failure of every episode as (where, reason, as counted overall), numbers as '#': where is
+        'stage N' or 'during a move'; the reason leaves out where (and which move); overall, a stage failure
+        counts by its reason and any other by the whole failure."""
+        def norm(text):
+            return re.sub(r"-?\d+(\.\d+)?", "#", text)
+        for e in self.episodes:
+            for failure in filter(None, e.failure.split("; ")):
+                head, sep, rest = failure.partition(": ")
+                rest = rest if sep else failure
+                if head.startswith("stage"):
+                    yield head, norm(rest), norm(rest)
+                else:
+                    yield "during a move", norm(rest), norm(failure)
+
     def failures(self) -> dict[str, int]:
         """How often each kind of failure occurred (move numbers and measured values left out); an
         episode that failed twice (missed stage 1, then broke a lace) counts under both."""
         counts: dict[str, int] = {}
-        for e in self.episodes:
-            for failure in filter(None, e.failure.split("; ")):
-                why = failure.split(": ", 1)[-1] if failure.startswith("stage") else failure
-                why = re.sub(r"-?\d+(\.\d+)?", "#", why)
-                counts[why] = counts.get(why, 0) + 1
+        for _, _, counted in self._failures():
+            counts[counted] = counts.get(counted, 0) + 1
         return dict(sorted(counts.items(), key=lambda kv: -kv[1]))
 
     def failures_by_stage(self) -> dict[str, dict[str, int]]:
         """The failures grouped by where they happened: {'stage 1': {reason: count}, ..., 'during a move': ...}."""
         out: dict[str, dict[str, int]] = {}
-        for e in self.episodes:
-            for failure in filter(None, e.failure.split("; ")):
-                where, why = failure.split(": ", 1) if failure.startswith("stage") else ("during a move", failure)
-                why = re.sub(r"-?\d+(\.\d+)?", "#", why.split(": ", 1)[-1] if where == "during a move" else why)
-                group = out.setdefault(where, {})
-                group[why] = group.get(why, 0) + 1
+        for where, why, _ in self._failures():
+            group = out.setdefault(where, {})
+            group[why] = group.get(why, 0) + 1
         return {k: dict(sorted(v.items(), key=lambda kv: -kv[1])) for k, v in sorted(out.items())}
 
     def outcomes(self) -> list[tuple]:
@@ -133,7 +142,8 @@ class Results:
         require_keys(data, ("summary", "episodes"), path, "results")
         s = data["summary"]
         try:
-            eps = [EpisodeResult(**{**e, "success": {int(k): v for k, v in e["success"].items()}})
+            eps = [EpisodeResult(**{"total_cost": None, **e,        # results from before total costs were kept
+                                    "success": {int(k): v for k, v in e["success"].items()}})
                    for e in data["episodes"]]
         except (TypeError, KeyError, ValueError, AttributeError) as e:
             raise FileFormatError(f"results {path}: not lacectl evaluation results ({type(e).__name__}: {e})") from e
@@ -145,6 +155,13 @@ def _jsonable(d: dict) -> dict:
     d = dict(d)
     d["success"] = {str(k): bool(v) for k, v in d["success"].items()}
     return d
+
+
+def recorded_backends(executor, cost) -> dict:
+    """The backends an executor object and a DemonstrationCost record ('' where they record none), for
+    agreed_backend / resolve_demonstration."""
+    return {"executor": getattr(executor, "backend", ""),
+            "cost": cost.meta.get("backend", "") if isinstance(cost, DemonstrationCost) else ""}
 
 
 def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = None, executor="process",
@@ -160,8 +177,7 @@ def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = Non
     cost: 'default' (the shipped one, if any), a DemonstrationCost, or None.
     progress(done, total, successes, elapsed_s) is called per episode.
     """
-    recorded = {"executor": getattr(executor, "backend", ""),
-                "cost": cost.meta.get("backend", "") if isinstance(cost, DemonstrationCost) else ""}
+    recorded = recorded_backends(executor, cost)
     if isinstance(policy, (Demonstration, str)):
         demo, backend = resolve_demonstration(policy, backend, **recorded)
         task = task or demo.task(stage)

@@ -63,6 +63,12 @@ def default_workers() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
+def _require_backend(backend: str, who: str) -> None:
+    """Executors build systems, so they must be told on which backend (the data usually says: agreed_backend)."""
+    if not backend:
+        raise ConfigError(f"{who}: backend is required (e.g. 'pybullet', 'mujoco')")
+
+
 def _check_workers(workers):
     if workers is None:
         return default_workers()
@@ -171,8 +177,7 @@ class ProcessExecutor(SerialExecutor):
 
     def __init__(self, workers: int | None = None, backend: str = "", scene: SceneConfig | None = None,
                  max_retries: int = 1):
-        if not backend:
-            raise ConfigError("ProcessExecutor: backend is required (e.g. 'pybullet', 'mujoco')")
+        _require_backend(backend, "ProcessExecutor")
         self.workers = _check_workers(workers)
         self.backend = backend
         self.max_retries = int(max_retries)
@@ -280,8 +285,7 @@ class RayExecutor(SerialExecutor):
             import ray
         except ImportError as e:
             raise MissingExtraError("the Ray executor needs Ray: pip install 'lacectl[ray]'") from e
-        if not backend:
-            raise ConfigError("RayExecutor: backend is required (e.g. 'pybullet', 'mujoco')")
+        _require_backend(backend, "RayExecutor")
         self.ray = ray
         if not ray.is_initialized():
             if address:
@@ -347,8 +351,7 @@ EXECUTORS = {"serial": SerialExecutor, "process": ProcessExecutor, "ray": RayExe
 def make_executor(name: str, workers: int | None = None, backend: str = "", scene: SceneConfig | None = None,
                   address: str | None = None) -> Executor:
     """An executor by name: 'serial', 'process' (all cores unless `workers`) or 'ray' (at `address`)."""
-    if not backend:
-        raise ConfigError("make_executor: backend is required (e.g. 'pybullet', 'mujoco')")
+    _require_backend(backend, "make_executor")
     if address and name != "ray":
         raise ConfigError(f"address = {address!r}: only the Ray executor takes a cluster address; use --executor ray")
     if name == "serial":

@@ -34,14 +34,20 @@ def available_backends() -> dict:
     return {ep.name: ep for ep in entry_points(group=GROUP)}
 
 
-def make_system(name: str = DEFAULT_BACKEND, scene: SceneConfig | None = None):
-    """Build the shoe scene `scene` (default: SceneConfig()) on backend `name`."""
+def backend_entry(name: str):
+    """The installed backend `name`'s entry point, or an UnknownBackendError naming the installed ones."""
     found = available_backends()
     if name not in found:
         raise UnknownBackendError(f"unknown backend {name!r}; installed backends: {sorted(found) or 'none'}")
+    return found[name]
+
+
+def make_system(name: str = DEFAULT_BACKEND, scene: SceneConfig | None = None):
+    """Build the shoe scene `scene` (default: SceneConfig()) on backend `name`."""
+    entry = backend_entry(name)
     if scene is None:
         scene = SceneConfig()
     elif not isinstance(scene, SceneConfig):
         raise TypeError(f"scene = {scene!r}: expected a SceneConfig")
     validate(scene)        # again: fields may have been set since it was made
-    return found[name].load()(scene)
+    return entry.load()(scene)
