@@ -290,15 +290,15 @@ def _table(rows, args, backend) -> str:
     stages = sorted({s for res, _ in rows for e in res.episodes for s in e.success})
     per_stage = len(stages) > 1
     lines = ["| Parameterization | Policy | Successes |" + "".join(f" Stage {s} |" for s in stages if per_stage)
-             + " Thesis (Drake) | Mean final cost | Episodes/s | Most common failure |",
-             "|---|---|---|" + "---|" * (len(stages) if per_stage else 0) + "---|---|---|---|"]
+             + " Thesis (Drake) | Mean final cost | Largest grip force, joint excess | Episodes/s | Most common failure |",
+             "|---|---|---|" + "---|" * (len(stages) if per_stage else 0) + "---|---|---|---|---|"]
     for res, thesis in rows:
         s = res.summary()
         fail = next(iter(s["failures"].items()), None)
         cost = "-" if s["mean_final_cost"] is None else f"{s['mean_final_cost']:.3g}"
         lines.append(f"| {res.kind} | {res.policy} | {res.successes()} / {res.n} |"
                      + "".join(f" {res.successes(st)} |" for st in stages if per_stage)
-                     + f" {'-' if thesis is None else f'{thesis} / 100'} | {cost} | {s['episodes_per_s']:.2f} | "
+                     + f" {'-' if thesis is None else f'{thesis} / 100'} | {cost} | {_peaks(s)} | {s['episodes_per_s']:.2f} | "
                      f"{'-' if fail is None else _cell(f'{fail[0]} ({fail[1]})')} |")
     if per_stage:      # where each policy's episodes failed, grouped by stage
         for res, _ in rows:
@@ -306,6 +306,12 @@ def _table(rows, args, backend) -> str:
             for where, reasons in res.failures_by_stage().items():
                 lines += [f"- {where}: {why} ({n})" for why, n in reasons.items()]
     return head + "\n".join(lines)
+
+
+def _peaks(summary) -> str:
+    """The largest gripper-lace normal force and joint-limit excess over every episode, or '-' (not measured)."""
+    f, x = summary.get("max_grip_force_N"), summary.get("max_joint_excess_rad")
+    return "-" if f is None else f"{f:.0f} N, {x:.3f} rad"
 
 
 def _cell(text: str) -> str:

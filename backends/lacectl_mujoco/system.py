@@ -241,6 +241,8 @@ class MuJoCoShoeSystem(ShoeSystem):
         self._mocap = [m.body_mocapid[b[0]] for b in self._lace_bodies]
         self._lace_qpos = [np.array([jadr(f"{s}_lace{i}_{a}") for i in range(1, n) for a in "xy"], dtype=int)
                            for s in NAMES]
+        self._lace_dof = [np.array([dadr(f"{s}_lace{i}_{a}") for i in range(1, n) for a in "xy"], dtype=int)
+                          for s in NAMES]
         self._grip_qpos = [[int(jadr(f"{s}_{k}{a}")) for k in "pr" for a in "xyz"] for s in NAMES]
         self._grip_dof = np.array([[dadr(f"{s}_p{a}") for a in "xyz"] for s in NAMES])
         self._finger_qpos = [np.array([jadr(f"{s}_finger{k}") for k in (0, 1)]) for s in NAMES]
@@ -278,12 +280,20 @@ class MuJoCoShoeSystem(ShoeSystem):
     def _restore_world(self):
         mujoco.mj_resetData(self.model, self.data)
 
-    def _place_lace(self, arm, offsets):
+    def _place_lace(self, arm, offsets, q):
         d, la, side = self.data, self.scene.lace, SIDES[arm]
         R = _rpy_matrix(offsets[3:]) @ _anchor_rotation(side)
         d.mocap_pos[self._mocap[arm]] = np.array([0.0, side * la.anchor_y, la.anchor_z]) + offsets[:3]
         d.mocap_quat[self._mocap[arm]] = _quat(R)
-        d.qpos[self._lace_qpos[arm]] = hanging_angles(R, len(la.link_lengths))
+        d.qpos[self._lace_qpos[arm]] = hanging_angles(R, len(la.link_lengths)) if q is None else q
+        d.qvel[self._lace_dof[arm]] = 0.0
+
+    def _lace_q(self, arm):
+        return self.data.qpos[self._lace_qpos[arm]].copy()
+
+    def _scale_lace_velocities(self, factor):
+        for dofs in self._lace_dof:
+            self.data.qvel[dofs] *= factor
 
     def _place_grippers(self):
         w = self.scene.gripper.start_width
@@ -375,6 +385,16 @@ class MuJoCoShoeSystem(ShoeSystem):
                 lo, hi = min(a, b), max(a, b)
                 if lo in (1, 2) and hi in (3, 4):
                     out[lo - 1, hi - 3] = True
+        return out
+
+    def gripper_lace_forces(self):
+        out, n = np.zeros((2, 2)), self.data.ncon
+        if n:
+            owners = np.sort(self._geom_owner[self.data.contact.geom[:n]], axis=1)
+            wrench = np.zeros(6)
+            for i in np.flatnonzero(np.isin(owners[:, 0], (1, 2)) & np.isin(owners[:, 1], (3, 4))):
+                mujoco.mj_contactForce(self.model, self.data, int(i), wrench)
+                out[owners[i, 0] - 1, owners[i, 1] - 3] += wrench[0]
         return out
 
     def penetration(self) -> float:

@@ -235,16 +235,26 @@ class PyBulletShoeSystem(ShoeSystem):
             self._new_world()
         self.client.restoreState(self._world_state)
 
-    def _place_lace(self, arm, offsets):
+    def _place_lace(self, arm, offsets, q):
         c, la, side = self.client, self.scene.lace, SIDES[arm]
         body = self.laces[arm]
         anchor = np.array([0.0, side * la.anchor_y, la.anchor_z]) + offsets[:3]
-        q = pb.multiplyTransforms([0, 0, 0], pb.getQuaternionFromEuler(offsets[3:].tolist()),
-                                  [0, 0, 0], _rot_x(-side * math.pi / 2))[1]
-        c.resetBasePositionAndOrientation(body, anchor.tolist(), q)
-        R = np.array(pb.getMatrixFromQuaternion(q)).reshape(3, 3)
-        for j, a in enumerate(hanging_angles(R, len(la.link_lengths))):
-            c.resetJointState(body, j, a, 0.0)
+        q_anchor = pb.multiplyTransforms([0, 0, 0], pb.getQuaternionFromEuler(offsets[3:].tolist()),
+                                         [0, 0, 0], _rot_x(-side * math.pi / 2))[1]
+        c.resetBasePositionAndOrientation(body, anchor.tolist(), q_anchor)
+        if q is None:
+            q = hanging_angles(np.array(pb.getMatrixFromQuaternion(q_anchor)).reshape(3, 3), len(la.link_lengths))
+        for j, a in enumerate(q):
+            c.resetJointState(body, j, float(a), 0.0)
+
+    def _lace_q(self, arm):
+        return np.array([s[0] for s in self.client.getJointStates(self.laces[arm], self._lace_joints)])
+
+    def _scale_lace_velocities(self, factor):
+        c = self.client
+        for body in self.laces:
+            for j, (q, qdot, *_) in zip(self._lace_joints, c.getJointStates(body, self._lace_joints)):
+                c.resetJointState(body, j, q, factor * qdot)
 
     def _place_grippers(self):
         c = self.client
@@ -343,6 +353,11 @@ class PyBulletShoeSystem(ShoeSystem):
     def gripper_lace_contacts(self):
         c = self.client
         return np.array([[len(c.getContactPoints(gr.body, lace)) > 0 for lace in self.laces]
+                         for gr in self.grippers])
+
+    def gripper_lace_forces(self):
+        c = self.client
+        return np.array([[sum(p[9] for p in c.getContactPoints(gr.body, lace)) for lace in self.laces]
                          for gr in self.grippers])
 
     def penetration(self) -> float:

@@ -41,6 +41,8 @@ class EpisodeResult:
     max_contacts: int
     worker: str
     step_costs: list | None = None   # c_t for t = 0..horizon - 1
+    max_grip_force: float | None = None     # N, the largest gripper-lace normal force (None: not measured)
+    max_joint_excess: float | None = None   # rad past the lace joint limit, at worst (None: not measured)
 
     @property
     def succeeded(self) -> bool:
@@ -117,7 +119,9 @@ class Results:
                 "mean_final_cost": float(np.mean(costs)) if costs else None,
                 "executor": self.executor, "workers": self.workers, "wall_time_s": round(self.wall_time, 3),
                 "episodes_per_s": round(self.n / self.wall_time, 4) if self.wall_time else None,
-                "sim_time_s": round(sum(e.sim_time for e in self.episodes), 3)}
+                "sim_time_s": round(sum(e.sim_time for e in self.episodes), 3),
+                "max_grip_force_N": _worst(e.max_grip_force for e in self.episodes),
+                "max_joint_excess_rad": _worst(e.max_joint_excess for e in self.episodes)}
 
     def to_json(self, path) -> None:
         data = {"summary": self.summary(), "episodes": [_jsonable(asdict(e)) for e in self.episodes]}
@@ -149,6 +153,12 @@ class Results:
             raise FileFormatError(f"results {path}: not lacectl evaluation results ({type(e).__name__}: {e})") from e
         return cls(s["policy"], s["kind"], s["stage"], s["conditions"], s["backend"], s["executor"],
                    s["workers"], s["wall_time_s"], eps)
+
+
+def _worst(values):
+    """The largest of the measured values (None where none was measured, as in results from before)."""
+    values = [v for v in values if v is not None]
+    return max(values) if values else None
 
 
 def _jsonable(d: dict) -> dict:
@@ -232,7 +242,8 @@ def _result(job: Job, o, cost) -> EpisodeResult:
     final, total, steps = cost.of_episode(traj) if cost is not None else (None, None, None)
     return EpisodeResult(job.index, label, dict(traj.success), traj.failure, final, total,
                          float(sum(traj.sim_time)), o.wall_time, len(traj.moves),
-                         int(max(traj.contacts, default=0)), o.worker, steps)
+                         int(max(traj.contacts, default=0)), o.worker, steps,
+                         float(max(traj.grip_force, default=0.0)), float(max(traj.joint_excess, default=0.0)))
 
 
 def build_demonstration_cost(demonstration, conditions, stage=1, **evaluate_options) -> DemonstrationCost:

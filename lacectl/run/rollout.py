@@ -30,6 +30,8 @@ class Trajectory:
     moves: list = field(default_factory=list)          # (8,) arrays
     settled: list = field(default_factory=list)
     contacts: list = field(default_factory=list)       # most contacts during each move
+    grip_force: list = field(default_factory=list)     # N: largest gripper-lace normal force during each move
+    joint_excess: list = field(default_factory=list)   # rad: furthest past the joint limit during each move
     sim_time: list = field(default_factory=list)       # sim seconds each move took
     wall_time: list = field(default_factory=list)
     success: dict = field(default_factory=dict)        # {stage: bool}
@@ -98,6 +100,8 @@ class EpisodeLoop:
         traj.policy_info.append(info)
         traj.settled.append(res.settled)
         traj.contacts.append(res.max_contacts)
+        traj.grip_force.append(res.max_grip_force)
+        traj.joint_excess.append(res.max_joint_excess)
         traj.sim_time.append(res.duration)
         traj.wall_time.append(time.perf_counter() - wall)
         traj.observations.append(obs)
@@ -110,6 +114,8 @@ class EpisodeLoop:
                 held = self.system.hold(settle)
                 obs = traj.observations[-1] = self.system.observe()
                 traj.sim_time[-1] += held.duration
+                traj.grip_force[-1] = max(traj.grip_force[-1], held.max_grip_force)
+                traj.joint_excess[-1] = max(traj.joint_excess[-1], held.max_joint_excess)
                 if held.diverged:
                     self.fail(f"stage {stage}: simulation diverged while the grippers held: {held.reason}")
                     return obs, held

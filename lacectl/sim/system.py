@@ -66,6 +66,8 @@ class MoveResult:
     duration: float        # sim seconds the move took
     max_contacts: int
     wall_time: float = 0.0
+    max_grip_force: float = 0.0     # N: the largest gripper-lace normal force at any control update
+    max_joint_excess: float = 0.0   # rad: how far the furthest lace joint went past its limit (0 within it)
 
 
 @dataclass(frozen=True)
@@ -79,6 +81,12 @@ class SystemInfo:
 
 # the camera both backends' render() start from: the shoe, both laces and both grippers in view
 DEFAULT_CAMERA = {"target": [0.0, 0.0, 0.2], "distance": 1.45, "yaw": 60.0, "pitch": -15.0}
+
+
+# 1/s: the mass-proportional damping the nominal laces settle to rest under, once at build; twice the
+# slowest swing's angular frequency (a whole lace about its anchor, ~3 rad/s), so that swing is damped critically
+REST_DECAY = 6.0
+_REST_CACHE: dict = {}      # (backend class, scene YAML) -> rest joint positions: found once per process
 
 
 def _max_angle(rots) -> float:
@@ -97,6 +105,7 @@ class ShoeSystem(abc.ABC):
         self.geometry = LaceGeometry(scene.lace)
         self.setpoints: list[SetpointGenerator] = []     # one per gripper, left then right
         self._time = 0.0
+        self._rest_q = None     # per lace, its joint positions at rest (found once, on the first reset)
 
     # --- the control flow, the same for every backend -----------------------------
     def reset(self, ic: InitialCondition | None = None) -> Observation:
@@ -105,18 +114,40 @@ class ShoeSystem(abc.ABC):
         ic = InitialCondition.nominal() if ic is None else ic
         if not isinstance(ic, InitialCondition):
             raise TypeError(f"ic = {ic!r}: expected an InitialCondition or None")
+        if self._rest_q is None and self.scene.sim.rest_settle_time > 0:
+            key = (type(self), self.scene.to_yaml())
+            if key not in _REST_CACHE:
+                _REST_CACHE[key] = self._find_rest()
+            self._rest_q = _REST_CACHE[key]
+        self._place_start(ic, self._rest_q)
+        if self.scene.sim.settle_time > 0:
+            self._run(self.scene.sim.settle_time, stop_when_settled=False)
+        self._time = 0.0
+        return self.observe()
+
+    def _place_start(self, ic: InitialCondition, rest_q) -> None:
+        """The built world with each lace placed for `ic` (at `rest_q[arm]`, or hanging straight where
+        None) and the grippers at their start, time 0."""
         self._restore_world()
         for arm, offsets in enumerate(ic.offsets):
-            self._place_lace(arm, offsets)
+            self._place_lace(arm, offsets, None if rest_q is None else rest_q[arm])
         g = self.scene.gripper
         self.setpoints = [SetpointGenerator(self.scene.controller, p, g.start_width)
                           for p in (g.left_position, g.right_position)]
         self._place_grippers()
         self._time = 0.0
-        if self.scene.sim.settle_time > 0:
-            self._run(self.scene.sim.settle_time, stop_when_settled=False)
-        self._time = 0.0
-        return self.observe()
+
+    def _find_rest(self) -> list:
+        """The nominal laces' rest: hung straight, then `sim.rest_settle_time` s with the grippers holding
+        their start and every lace velocity scaled by exp(-REST_DECAY * dt) at each control update: damping
+        in proportion to mass, so every swing, the slowest included, dies at REST_DECAY / 2 per second or
+        faster. Only the joint positions are kept (relative to each anchor, so an initial condition moves
+        and turns the rest shape with it)."""
+        self._place_start(InitialCondition.nominal(), None)
+        factor = math.exp(-REST_DECAY * self._per_update * self.dt)
+        self._run(self.scene.sim.rest_settle_time, stop_when_settled=False,
+                  callback=lambda system: system._scale_lace_velocities(factor))
+        return [np.array(self._lace_q(arm), dtype=float) for arm in (0, 1)]
 
     def move(self, move: Move, callback=None) -> MoveResult:
         """Run one motion primitive until both grippers settle or `controller.move_time_limit`.
@@ -134,10 +165,15 @@ class ShoeSystem(abc.ABC):
 
     def _run(self, duration: float, stop_when_settled: bool, callback=None) -> MoveResult:
         """Up to `duration` sim seconds of control updates: advance the setpoints, hand them to the
-        engine, watch for divergence, stop once settled (if asked), step the physics."""
+        engine, watch for divergence, stop once settled (if asked), step the physics. The largest
+        gripper-lace force and joint excess are sampled at every update."""
         per_update, settle2 = self._per_update, self.scene.controller.settle_speed ** 2
         n_steps = int(round(duration / self.dt))
-        max_contacts, t0, interval = 0, self._time, per_update * self.dt
+        peaks, t0, interval = [0, 0.0, 0.0], self._time, per_update * self.dt
+
+        def result(settled, diverged, reason):
+            return MoveResult(settled, diverged, reason, self._time - t0, peaks[0],
+                              max_grip_force=peaks[1], max_joint_excess=peaks[2])
         self._begin_run()
         for k in range(-(-n_steps // per_update)):
             for sp in self.setpoints:
@@ -146,21 +182,19 @@ class ShoeSystem(abc.ABC):
             if callback is not None:
                 callback(self)
             if k:
-                max_contacts = max(max_contacts, self.contacts())
+                peaks[0] = max(peaks[0], self.contacts())
                 reason = self._watch(interval)
                 if reason:
-                    return MoveResult(False, True, reason, self._time - t0, max_contacts)
+                    return result(False, True, reason)
+                peaks[1] = max(peaks[1], float(self.gripper_lace_forces().max()))
+                peaks[2] = max(peaks[2], self.joint_excess())
                 if (stop_when_settled and all(sp.reached for sp in self.setpoints)
                         and all(v < settle2 for v in self._gripper_speeds2())):
                     reason = self._divergence()
-                    if reason:
-                        return MoveResult(False, True, reason, self._time - t0, max_contacts)
-                    return MoveResult(True, False, "settled", self._time - t0, max_contacts)
+                    return result(False, True, reason) if reason else result(True, False, "settled")
             self._advance(min(per_update, n_steps - k * per_update))
         reason = self._divergence()
-        if reason:
-            return MoveResult(False, True, reason, self._time - t0, max_contacts)
-        return MoveResult(False, False, "time limit: grippers still moving", self._time - t0, max_contacts)
+        return result(False, True, reason) if reason else result(False, False, "time limit: grippers still moving")
 
     def hold(self, seconds: float) -> MoveResult:
         """Let the physics run `seconds` with every gripper holding its commanded pose (e.g. to see whether a
@@ -176,9 +210,18 @@ class ShoeSystem(abc.ABC):
         """Back to the world as built, grippers and laces at rest where it put them."""
 
     @abc.abstractmethod
-    def _place_lace(self, arm: int, offsets: np.ndarray) -> None:
+    def _place_lace(self, arm: int, offsets: np.ndarray, q: np.ndarray | None) -> None:
         """Move lace `arm`'s (0 left, 1 right) welded anchor by offsets (dx, dy, dz, roll, pitch, yaw)
-        about its inner end, the rest of the lace hanging straight down from it (hanging_angles)."""
+        about its inner end, its joints at positions `q` (as `_lace_q` reads them), at rest; where q is
+        None, the rest of the lace hanging straight down from the anchor (hanging_angles)."""
+
+    @abc.abstractmethod
+    def _lace_q(self, arm: int) -> np.ndarray:
+        """Lace `arm`'s joint positions, anchor to tip, in the order `_place_lace` takes them."""
+
+    @abc.abstractmethod
+    def _scale_lace_velocities(self, factor: float) -> None:
+        """Multiply every lace joint's velocity by `factor`."""
 
     @abc.abstractmethod
     def _place_grippers(self) -> None:
@@ -229,6 +272,10 @@ class ShoeSystem(abc.ABC):
         """(2, 2) bool: [gripper, lace] touching, grippers and laces left then right."""
 
     @abc.abstractmethod
+    def gripper_lace_forces(self) -> np.ndarray:
+        """(2, 2) N: [gripper, lace] the normal force summed over their contacts now (fingers included)."""
+
+    @abc.abstractmethod
     def penetration(self) -> float:
         """The deepest interpenetration of any contact now, in metres (0 without contacts)."""
 
@@ -261,6 +308,13 @@ class ShoeSystem(abc.ABC):
         starts, rots = self.lace_links(lace)
         p, r = self.geometry.frame_at(starts, rots, s)
         return Frame(p, r)
+
+    def joint_excess(self) -> float:
+        """How far (rad) the furthest lace joint of either lace is past scene.lace.joint_limit now (0 within)."""
+        limit = self.scene.lace.joint_limit
+        if limit >= math.pi:
+            return 0.0
+        return max(0.0, max(float(np.abs(self._lace_q(arm)).max()) for arm in (0, 1)) - limit)
 
     def joint_bend(self, lace: str) -> float:
         """The largest universal-joint angle along `lace` (rad), from its link frames."""

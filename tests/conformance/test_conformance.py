@@ -48,6 +48,39 @@ def test_observation_layout(system):
     assert obs.time == 0.0 and obs.contacts >= 0
 
 
+def lace_points(system):
+    return np.concatenate([system.lace_links(lace)[0] for lace in ("left", "right")])
+
+
+def test_the_nominal_start_is_at_rest(system):
+    """Every lace link slower than 1 mm/s at t = 0, and still so after 3 s with the grippers holding."""
+    system.reset()
+    before = lace_points(system)
+    system.hold(0.05)
+    assert np.linalg.norm(lace_points(system) - before, axis=1).max() / 0.05 < 1e-3
+    system.hold(3.0)
+    assert np.linalg.norm(lace_points(system) - before, axis=1).max() < 1e-3
+
+
+def test_the_old_hanging_start_swings(backend):
+    """rest_settle_time 0 is the start before the rest: hung straight, it swings at about 0.1 m/s."""
+    with lacectl.make_system(backend, SceneConfig.from_dict({"sim": {"rest_settle_time": 0.0}})) as s:
+        before = lace_points(s)
+        s.hold(0.05)
+        assert np.linalg.norm(lace_points(s) - before, axis=1).max() / 0.05 > 0.03
+
+
+def test_the_rest_is_found_the_same_by_every_build(system, backend):
+    from lacectl.sim import system as base
+    cached = [q.copy() for q in system._rest_q]
+    base._REST_CACHE.clear()
+    with lacectl.make_system(backend) as fresh:
+        assert all(np.array_equal(a, b) for a, b in zip(cached, fresh._rest_q))
+    # a perturbed start turns the rest shape with its anchor: the joints start where the rest put them
+    system.reset(load_condition_set("benchmark")[2])
+    assert system.joint_excess() < 0.05
+
+
 def test_keypoints_are_5cm_apart_along_the_lace(system):
     d = arc_spacing(system.reset().keypoints)
     # straight stretches are exactly 5 cm; across a bend a chord is a little shorter
@@ -91,6 +124,7 @@ def test_lace_length_and_joint_limits_kept_while_grippers_push_it(system, demo):
     assert system.lace_defect() == ""
     for lace in ("left", "right"):
         assert system.joint_bend(lace) < system.scene.lace.joint_limit + 0.05
+    assert 0.0 <= max(traj.joint_excess) < 0.05         # sampled at every control update of every move
 
 
 def test_stage1_succeeds_from_nominal(system, demo):
@@ -100,6 +134,12 @@ def test_stage1_succeeds_from_nominal(system, demo):
     assert traj.observations[-1].gripper_positions[:, 2].min() > 0.6
     assert system.gripper_lace_contacts().tolist() == [[True, False], [False, True]]
     assert 0.0 <= system.penetration() < system.scene.lace.radius     # touching, not passing through
+    force = system.gripper_lace_forces()
+    assert force.shape == (2, 2) and force[0, 1] == force[1, 0] == 0.0
+    # each gripper carries its lace: the contact holds up at least the lace's lifted links
+    lifted_weight = 5 * system.scene.lace.link_mass * 9.81
+    assert force[0, 0] > lifted_weight and force[1, 1] > lifted_weight
+    assert 0 < max(traj.grip_force) < 1000.0
 
 
 def test_stage1_as_seven_sparse_moves_also_lifts_both_laces(system, backend):
@@ -113,6 +153,7 @@ def test_stage1_check_fails_when_the_grippers_miss(system):
     assert traj.success == {1: False} and "does not touch" in traj.failure
     assert not system.gripper_lace_contacts().any()
     assert system.contacts() == 0 and system.penetration() == 0.0
+    assert not system.gripper_lace_forces().any() and max(traj.grip_force) == 0.0
 
 
 def test_reset_gives_bitwise_the_rollout_of_a_fresh_system(system, demo, backend):
