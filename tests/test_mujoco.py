@@ -97,3 +97,24 @@ def test_a_joint_far_past_its_limit_is_a_lace_defect():
         s.data.qpos[s._lace_qpos[0][6]] = -1.6                # x joint of left link 4
         mujoco.mj_forward(s.model, s.data)
         assert s.lace_defect() == "left lace broke its joint limit: a joint at 1.60 rad, limit 1.0 rad"
+
+
+@pytest.mark.parametrize("cone", ["pyramidal", "elliptic"])
+def test_gripper_lace_forces_are_mujocos_own_contact_forces(cone):
+    """The vectorized read of the constraint forces gives what mj_contactForce gives, contact by contact."""
+    scene = SceneConfig.from_dict({"backend": {"mujoco": {"cone": cone}}})
+    seen = []
+
+    def compare(s):
+        d, m, wrench, expected = s.data, s.model, np.zeros(6), np.zeros((2, 2))
+        for i in range(d.ncon):
+            a, b = sorted((s._geom_owner[d.contact.geom1[i]], s._geom_owner[d.contact.geom2[i]]))
+            if a in (1, 2) and b in (3, 4):
+                mujoco.mj_contactForce(m, d, i, wrench)
+                expected[a - 1, b - 3] += wrench[0]
+        np.testing.assert_allclose(s.gripper_lace_forces(), expected, rtol=1e-12, atol=1e-12)
+        seen.append(expected.max())
+
+    with lacectl.make_system("mujoco", scene) as s:
+        lacectl.run_demonstration(s, "mujoco-open-loop", stage=1, callback=compare)
+    assert max(seen) > 1.0         # the grippers did press on the laces

@@ -265,6 +265,14 @@ class MuJoCoShoeSystem(ShoeSystem):
                 elif b == grippers[side] or m.body_parentid[b] == grippers[side]:
                     owner[gi] = 1 + side
         self._geom_owner = owner
+        # 5 * owner + owner -> the [gripper, lace] entry of gripper_lace_forces flattened, -1 for other pairs
+        slot = np.full((5, 5), -1, dtype=int)
+        for g in (0, 1):
+            for lace in (0, 1):
+                slot[1 + g, 3 + lace] = slot[3 + lace, 1 + g] = 2 * g + lace
+        self._pair_slot = slot.reshape(-1)
+        self._pyramidal = m.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL
+        self._all_lace_qpos = np.concatenate(self._lace_qpos)
         self._start = [[float(v) for v in p] for p in (self.scene.gripper.left_position,
                                                       self.scene.gripper.right_position)]
         self._grip_R = [_rpy_matrix(r) for r in (self.scene.gripper.left_rpy, self.scene.gripper.right_rpy)]
@@ -290,6 +298,10 @@ class MuJoCoShoeSystem(ShoeSystem):
 
     def _lace_q(self, arm):
         return self.data.qpos[self._lace_qpos[arm]].copy()
+
+    def joint_excess(self):
+        limit = self.scene.lace.joint_limit       # one gather of both laces' joints: it runs every update
+        return 0.0 if limit >= math.pi else max(0.0, float(np.abs(self.data.qpos[self._all_lace_qpos]).max()) - limit)
 
     def _scale_lace_velocities(self, factor):
         for dofs in self._lace_dof:
@@ -388,14 +400,24 @@ class MuJoCoShoeSystem(ShoeSystem):
         return out
 
     def gripper_lace_forces(self):
-        out, n = np.zeros((2, 2)), self.data.ncon
-        if n:
-            owners = np.sort(self._geom_owner[self.data.contact.geom[:n]], axis=1)
-            wrench = np.zeros(6)
-            for i in np.flatnonzero(np.isin(owners[:, 0], (1, 2)) & np.isin(owners[:, 1], (3, 4))):
-                mujoco.mj_contactForce(self.model, self.data, int(i), wrench)
-                out[owners[i, 0] - 1, owners[i, 1] - 3] += wrench[0]
-        return out
+        """From the constraint forces (it runs every control update): a contact's normal force is its one
+        normal row on elliptic cones, and the sum of its 2 (condim - 1) pyramid edges on pyramidal ones
+        (what mj_contactForce computes, contact by contact: tested equal)."""
+        d = self.data
+        if not d.ncon:
+            return np.zeros((2, 2))
+        c = d.contact
+        pair = self._pair_slot[self._geom_owner[c.geom1] * 5 + self._geom_owner[c.geom2]]
+        adr = c.efc_address
+        sel = (pair >= 0) & (adr >= 0)
+        if not sel.any():
+            return np.zeros((2, 2))
+        pair, adr, dim = pair[sel], adr[sel], c.dim[sel]
+        rows = 2 * dim - 2 if self._pyramidal else np.ones_like(dim)    # condim 1: one row either way
+        rows[dim == 1] = 1
+        force = (d.efc_force[adr[:, None] + np.arange(rows[0])].sum(axis=1) if (rows == rows[0]).all()
+                 else np.array([d.efc_force[a:a + r].sum() for a, r in zip(adr, rows)]))
+        return np.bincount(pair, weights=force, minlength=4).reshape(2, 2)
 
     def penetration(self) -> float:
         n = self.data.ncon
