@@ -104,7 +104,8 @@ def cmd_demo(args) -> int:
                   f"left {_fmt(move.array[0])} right {_fmt(move.array[1])}", flush=True)
             return move
 
-    traj = rollout(system, Narrated(), ic, task=Task(ends), callback=recorder)
+    traj = rollout(system, Narrated(), ic, task=Task(ends), callback=recorder,
+                   frame_every=REPLAY_FRAME_EVERY if args.save else None)
     if traj.moves:
         _print_move_result(traj.observations[-1])
     wall = time.perf_counter() - t0
@@ -119,12 +120,19 @@ def cmd_demo(args) -> int:
               f"axis-projection wrap (diagnostic): {'yes' if n['axis_wrap'] else 'no'}")
     if traj.failure:
         print(f"failure: {traj.failure}")
+    if traj.moves:
+        f, x = int(np.argmax(traj.grip_force)), int(np.argmax(traj.joint_excess))
+        print(f"largest gripper-lace normal force {traj.grip_force[f]:.0f} N (move {f}); lace joints at most "
+              f"{traj.joint_excess[x]:.3f} rad past their limit (move {x})")
     print(f"{len(traj.moves)} moves, {sim:.1f} s simulated in {wall:.1f} s wall "
           f"({sim / max(wall, 1e-9):.1f}x real time)")
     if recorder is not None:
         recorder.capture(system)
         gif = recorder.write_gif()
         print(f"wrote {len(recorder.paths)} frames and {gif}")
+    if args.save:
+        saved = traj.save(args.save)
+        print(f"wrote {saved} (replay it: lacectl replay {saved} --html replay.html)")
     system.close()
     return 0      # it ran: the verdicts above are the result (a failed stage is not a failed command)
 
@@ -143,6 +151,8 @@ def cmd_cost(args) -> int:
           f"{cost.horizon} observations")
     return 0
 
+
+REPLAY_FRAME_EVERY = 0.05      # sim seconds between the poses a saved trajectory keeps for its replay
 
 THESIS_TABLE_3_1 = {"open-loop": 38, "closed-loop": 77}   # Drake, stage 1, the thesis's 100 conditions
 
@@ -171,12 +181,19 @@ def cmd_benchmark(args) -> int:
             print(f"{demo.name} ({demo.kind}, {len(demo.policy(args.stage))} moves), stage {args.stage}, "
                   f"conditions {args.conditions}, {ex.name} executor with {ex.workers} workers", flush=True)
             res = evaluate(demo, args.conditions, stage=args.stage, executor=ex, backend=backend,
+                           keep_trajectories=args.keep, frame_every=REPLAY_FRAME_EVERY if args.keep else None,
                            progress=Progress())
             stem = out / f"{demo.name}-stage{args.stage}-{res.conditions.replace(':', '').replace('[', '').replace(']', '')}"
             res.to_json(stem.with_suffix(".json"))
             res.to_csv(stem.with_suffix(".csv"))
             rows.append((res, _thesis_row(demo, res, args.stage)))
             print(f"  wrote {stem}.json and .csv", flush=True)
+            if args.keep:
+                folder = Path(f"{stem}-trajectories")
+                for i, traj in sorted(res.trajectories.items()):
+                    traj.save(folder / f"episode-{i:03d}.npz")
+                print(f"  wrote {len(res.trajectories)} trajectories to {folder}/ (lacectl replay FILE --html OUT.html)",
+                      flush=True)
     finally:
         ex.close()
     table = _table(rows, args, backend)
@@ -185,8 +202,24 @@ def cmd_benchmark(args) -> int:
     return 0
 
 
+def cmd_replay(args) -> int:
+    from pathlib import Path
+    from lacectl.replay import export_replay
+    from lacectl.run.progress import Progress
+    from lacectl.run.rollout import Trajectory
+    traj = Trajectory.load(args.file)
+    out = Path(args.html) if args.html else Path(args.file).with_suffix(".html")
+    written = export_replay(traj, out, title=args.title, progress=Progress("tracks", ""))
+    poses = traj.frames or traj.links
+    verdicts = ", ".join(f"stage {s} {'SUCCESS' if ok else 'failed'}" for s, ok in traj.success.items()) or "no stage"
+    print(f"wrote {written}: {len(traj.moves)} moves, {len(poses)} poses over {poses[-1].time - poses[0].time:.2f} s "
+          f"({traj.meta.get('backend', '?')}, {traj.meta.get('condition', '?')}; {verdicts}); open it in any browser")
+    return 0
+
+
 def cmd_search(args) -> int:
     from pathlib import Path
+    from lacectl.run.progress import Progress
     from lacectl.search import CMAPolicySearch, SearchConfig, recorded_backend
     config = SearchConfig(sigma0=args.sigma0, popsize=args.popsize, elitist=not args.no_elitist, seed=args.seed,
                           generations=args.generations, max_evaluations=args.max_evaluations,
@@ -200,7 +233,15 @@ def cmd_search(args) -> int:
           f"stage {args.stage}, {args.samples if args.fixed_conditions is None else args.fixed_conditions} "
           f"conditions per candidate, population {args.popsize}, {search.executor.name} executor with "
           f"{search.executor.workers} workers; checkpoints in {args.out}", flush=True)
-    search.run(resume=args.resume, progress=lambda line: print(line, flush=True))
+    bar = Progress("generations", "best fitness", stream=sys.stdout)
+
+    def report(line):
+        if line.startswith("stopped"):
+            bar.close()
+        else:
+            bar(len(search.history), config.generations, search.best_f)
+        bar.write(line)
+    search.run(resume=args.resume, progress=report)
     out = Path(args.out)
     print(f"wrote {out / 'best.yaml'}, {out / 'mean.yaml'}, {out / 'history.csv'}, {out / 'convergence.png'}\n"
           f"judge it on the benchmark: lacectl benchmark --policy {out / 'best.yaml'} {out / 'mean.yaml'}")
@@ -220,6 +261,7 @@ def cmd_dataset(args) -> int:
 
 
 def cmd_train(args) -> int:
+    from lacectl.run.progress import Progress
     from lacectl.ais.dataset import AISDataset
     from lacectl.ais.model import ModelConfig
     from lacectl.ais.training import TrainConfig, Trainer, nstep_errors
@@ -233,7 +275,15 @@ def cmd_train(args) -> int:
     print(f"training a {trainer.n}-step AIS model (latent {mc.latent}, {args.depth} x {args.width} ReLU) on "
           f"{len(trainer.split['train'])} episodes ({len(trainer.train_w[0])} windows), validating on "
           f"{len(trainer.split['val'])}, on {trainer.device}; augment: {augment or 'none'}", flush=True)
-    model = trainer.fit(resume=args.resume, progress=lambda line: print(line, flush=True))
+    bar = Progress("epochs", "best validation loss", stream=sys.stdout, fmt="{:.4g}")
+
+    def report(line):              # the trainer reports every 10th epoch, and when it stops
+        if line.startswith("done"):
+            bar.close()
+        else:
+            bar(len(trainer.history), config.epochs, trainer.best_val)
+        bar.write(line)
+    model = trainer.fit(resume=args.resume, progress=report)
     e = nstep_errors(model, data, trainer.split["test"])
     print("test n-step cost error: " + ", ".join(f"n={n}: {c:.3g}" for n, c in zip(e["n"], e["cost"])))
     return 0
@@ -248,6 +298,17 @@ def cmd_plot(args) -> int:
         res = {Path(r).stem: Results.from_json(r) for r in args.results}
         plot_cost_trajectories(res, args.out)
         print(f"wrote {args.out}")
+        return 0
+    if args.figure == "compare":
+        from lacectl.run.evaluation import Results
+        from lacectl.plots import plot_compare
+        if len(args.files) != 2:
+            raise ConfigError(f"plot compare: expected two benchmark result JSON files, got {len(args.files)}"
+                              f"{': ' + ', '.join(args.files) if args.files else ''}")
+        a, b = (Results.from_json(f) for f in args.files)
+        labels = [a.policy, b.policy] if a.policy != b.policy else [Path(f).stem for f in args.files]
+        plot_compare(a, b, args.out, labels=labels)
+        print(f"A = {labels[0]}: {a.successes()} / {a.n}; B = {labels[1]}: {b.successes()} / {b.n}; wrote {args.out}")
         return 0
     if args.figure == "predicted":
         from lacectl.ais.analysis import predicted_vs_true
@@ -356,6 +417,8 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--scene", default=None, help="scene YAML file (default: built-in defaults)")
     d.add_argument("--render", default=None, metavar="DIR", help="write PNG frames and demo.gif into DIR")
     d.add_argument("--frame-every", type=_positive, default=0.2, help="sim seconds between frames")
+    d.add_argument("--save", default=None, metavar="FILE", help="write the episode as a trajectory file "
+                   "(.npz; replay it with lacectl replay FILE --html OUT.html)")
     d.set_defaults(func=cmd_demo)
     c = sub.add_parser("cost", help="build the demonstration cost (eq. 4.1) from successful demonstration runs")
     c.add_argument("--backend", default=None, help=BACKEND_HELP)
@@ -375,8 +438,15 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--backend", default=None, help=BACKEND_HELP)
     b.add_argument("--scene", default=None)
     b.add_argument("--out", default="benchmark-results", help="folder for the JSON, CSV and table files")
+    b.add_argument("--keep", action="store_true", help="also write each episode's trajectory (.npz, for lacectl "
+                   "replay) into OUT/<policy>-stage<S>-<conditions>-trajectories/")
     _executor_options(b)
     b.set_defaults(func=cmd_benchmark)
+    r = sub.add_parser("replay", help="a saved trajectory as a 3-D replay: one self-contained HTML file (meshcat)")
+    r.add_argument("file", help="a trajectory file (lacectl demo --save, lacectl benchmark --keep)")
+    r.add_argument("--html", default=None, metavar="OUT", help="the HTML file to write (default: FILE with .html)")
+    r.add_argument("--title", default=None, help="the page's title")
+    r.set_defaults(func=cmd_replay)
     s = sub.add_parser("search", help="CMA-ES policy search for robustness over initial conditions (thesis ch. 4)")
     s.add_argument("--policy", default="open-loop", help="open-loop, closed-loop, a demonstration name or file")
     s.add_argument("--stage", type=_stage, default=1)
@@ -426,8 +496,10 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--out", default="ais-model")
     tr.add_argument("--resume", action="store_true")
     tr.set_defaults(func=cmd_train)
-    pl = sub.add_parser("plot", help="figures: nstep (thesis Fig. 5-2), costs (Figs. 5-3/5-4), predicted (Fig. 5-5)")
-    pl.add_argument("figure", choices=["nstep", "costs", "predicted"])
+    pl = sub.add_parser("plot", help="figures: nstep (thesis Fig. 5-2), costs (Figs. 5-3/5-4), predicted (Fig. 5-5), "
+                        "compare (two benchmark results side by side)")
+    pl.add_argument("figure", choices=["nstep", "costs", "predicted", "compare"])
+    pl.add_argument("files", nargs="*", help="compare: two benchmark result JSON files (lacectl benchmark writes them)")
     pl.add_argument("--data", default="ais-dataset.npz")
     pl.add_argument("--models", nargs="+", default=["ais-model"], help="model folders or best.pt files")
     pl.add_argument("--results", nargs="+", default=[], help="costs: evaluation JSON files with step costs")

@@ -28,6 +28,7 @@ def test_the_full_demo_prints_the_tie_verdict_with_its_numbers(capsys):
     assert "stage 1 (lift both laces): SUCCESS" in out and re.search(r"stage 2 \(first throw\): (SUCCESS|failed)", out)
     assert re.search(r"the laces' linking integral [+-]\d\.\d\d", out)
     assert re.search(r"the whole lace closed: \w+ \(det \d+, v2 -?\d+, v3 -?\d+\)", out)
+    assert re.search(r"largest gripper-lace normal force \d+ N \(move \d+\); lace joints at most \d\.\d{3} rad", out)
 
 
 def test_demo_renders_frames_and_gif(tmp_path, capsys):

@@ -176,7 +176,8 @@ def recorded_backends(executor, cost) -> dict:
 
 def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = None, executor="process",
              workers=None, backend: str | None = None, scene=None, address=None, cost="default",
-             keep_trajectories: bool = False, progress=None, name: str | None = None) -> Results:
+             keep_trajectories: bool = False, frame_every: float | None = None, progress=None,
+             name: str | None = None) -> Results:
     """Run `policy` from every condition and collect the results.
 
     policy: a Demonstration, 'open-loop' / 'closed-loop', a demonstration file (run through `stage`),
@@ -185,7 +186,9 @@ def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = Non
     a list). executor: 'serial', 'process' (default, all cores), 'ray', or an executor object (kept
     open, for many evaluations). backend: default the one the policy, executor or cost records.
     cost: 'default' (the shipped one, if any), a DemonstrationCost, or None.
-    progress(done, total, successes, elapsed_s) is called per episode.
+    keep_trajectories: keep each episode's Trajectory (Results.trajectories), with the poses between moves every
+    `frame_every` sim seconds where given (for a replay). progress(done, total, successes, elapsed_s) is called
+    per episode.
     """
     recorded = recorded_backends(executor, cost)
     if isinstance(policy, (Demonstration, str)):
@@ -201,7 +204,8 @@ def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = Non
         if cost != "default":
             raise ConfigError(f"cost = {cost!r}: expected 'default', a DemonstrationCost or None")
         cost = DemonstrationCost.shipped(backend, stage)
-    jobs = [Job(i, pol, c, task.without_cost()) for i, c in enumerate(conds)]
+    jobs = [Job(i, pol, c, task.without_cost(), frame_every if keep_trajectories else None)
+            for i, c in enumerate(conds)]
     owned = isinstance(executor, str)
     ex = make_executor(executor, workers, backend, scene, address) if owned else executor
     t0 = time.perf_counter()

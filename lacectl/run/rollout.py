@@ -15,12 +15,33 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from lacectl.errors import MoveError, PolicyError
 from lacectl.sim.inputs import Move
 from lacectl.task.task import Task
+
+
+@dataclass
+class LacePoses:
+    """Where everything that moves is at one instant, to redraw it: per lace (left, right) each link's start
+    point and rotation (z along the lace, anchor to tip), and per gripper its position, rotation and width."""
+    time: float
+    link_starts: np.ndarray       # (2, n_links, 3)
+    link_rotations: np.ndarray    # (2, n_links, 3, 3)
+    gripper_positions: np.ndarray  # (2, 3)
+    gripper_rotations: np.ndarray  # (2, 3, 3)
+    widths: np.ndarray            # (2,)
+    move: int = 0                 # moves done when taken (during move t, and before it: t)
+
+    @classmethod
+    def of(cls, system, move: int = 0) -> "LacePoses":
+        (ls, lr), (rs, rr) = system.lace_links("left"), system.lace_links("right")
+        pos, rot, widths, _ = system.gripper_state()
+        return cls(float(system.sim_time()), np.array([ls, rs], dtype=float), np.array([lr, rr], dtype=float),
+                   np.array(pos, dtype=float), np.array(rot, dtype=float), np.array(widths, dtype=float), move)
 
 
 @dataclass
@@ -38,6 +59,23 @@ class Trajectory:
     failures: list = field(default_factory=list)       # every failure, in order
     costs: np.ndarray | None = None                    # demonstration cost per observation
     policy_info: list = field(default_factory=list)    # per move, the policy's `step_info` if it has one
+    move_names: list = field(default_factory=list)     # per move, the Move's name ('' for bare numbers)
+    links: list = field(default_factory=list)          # per observation, both laces' links (see LacePoses)
+    frames: list = field(default_factory=list)         # LacePoses every `frame_every` sim seconds, if asked
+    meta: dict = field(default_factory=dict)           # backend, scene, stage ends, initial condition
+
+    def save(self, path) -> Path:
+        """Write the episode as one .npz file (arrays plus a JSON header, no pickles; '.npz' is added where
+        `path` lacks it); returns the path written. Trajectory.load reads it back."""
+        from lacectl.run.trajectory_file import save_trajectory
+        return save_trajectory(self, path)
+
+    @classmethod
+    def load(cls, path) -> "Trajectory":
+        """A Trajectory from a file Trajectory.save wrote; a bad, truncated or foreign file, or one from a newer
+        format version, is a FileFormatError naming the file and what is wrong."""
+        from lacectl.run.trajectory_file import load_trajectory
+        return load_trajectory(path)
 
     @property
     def failure(self) -> str:
@@ -54,12 +92,18 @@ class Trajectory:
 
 
 class EpisodeLoop:
-    """A Task on a system, one move at a time: start(ic), then step(move) until `done`."""
+    """A Task on a system, one move at a time: start(ic), then step(move) until `done`.
 
-    def __init__(self, system, task: Task, callback=None):
-        self.system, self.task, self.callback = system, task, callback
+    Every observation's lace link and gripper poses are kept (`Trajectory.links`), enough to redraw the
+    episode; with `frame_every` (sim seconds) poses between them too (`Trajectory.frames`), for a smooth replay."""
+
+    def __init__(self, system, task: Task, callback=None, frame_every: float | None = None):
+        if frame_every is not None and not (np.isfinite(frame_every) and frame_every > 0):
+            raise ValueError(f"frame_every = {frame_every!r}: expected a positive number of sim seconds or None")
+        self.system, self.task, self.callback, self.frame_every = system, task, callback, frame_every
         self.trajectory = Trajectory()
         self.ended = True
+        self._next_frame = 0.0
 
     @property
     def t(self) -> int:
@@ -73,9 +117,37 @@ class EpisodeLoop:
     def start(self, ic=None):
         """Reset the system to initial condition `ic` (None: nominal); returns the first observation."""
         obs = self.system.reset(ic)
-        self.trajectory = Trajectory(observations=[obs])
+        info = self.system.info
+        self.trajectory = Trajectory(observations=[obs], meta={
+            "backend": info.backend, "engine_version": info.version, "scene": self.system.scene.to_dict(),
+            "stage_ends": {str(k): int(v) for k, v in self.task.stage_ends.items()}, "moves_planned": self.task.moves,
+            "condition": "nominal" if ic is None else (ic.label or "unnamed"),
+            "offsets": None if ic is None else np.asarray(ic.offsets, dtype=float).tolist()})
+        self._keep_poses()
         self.ended = False
         return obs
+
+    def _keep_poses(self, replace: bool = False) -> None:
+        poses = LacePoses.of(self.system, self.t)
+        traj = self.trajectory
+        if replace:
+            traj.links[-1] = poses
+        else:
+            traj.links.append(poses)
+        if self.frame_every is not None:
+            if replace and traj.frames and traj.frames[-1].time >= poses.time - 1e-12:
+                traj.frames[-1] = poses
+            else:
+                traj.frames.append(poses)
+            self._next_frame = poses.time + self.frame_every
+
+    def _on_update(self, system) -> None:
+        if self.callback is not None:
+            self.callback(system)
+        if system.sim_time() >= self._next_frame - 1e-9:
+            poses = LacePoses.of(system, self.t)
+            self.trajectory.frames.append(poses)
+            self._next_frame = max(self._next_frame + self.frame_every, poses.time + 0.5 * self.frame_every)
 
     def fail(self, why: str) -> None:
         """End the episode here with reason `why`."""
@@ -94,9 +166,10 @@ class EpisodeLoop:
             self.fail(f"move {t}: invalid move: {e}")
             return None, None
         wall = time.perf_counter()
-        res = self.system.move(move, callback=self.callback)
+        res = self.system.move(move, callback=self.callback if self.frame_every is None else self._on_update)
         obs = self.system.observe()
         traj.moves.append(move.vector)
+        traj.move_names.append(move.name)
         traj.policy_info.append(info)
         traj.settled.append(res.settled)
         traj.contacts.append(res.max_contacts)
@@ -105,6 +178,7 @@ class EpisodeLoop:
         traj.sim_time.append(res.duration)
         traj.wall_time.append(time.perf_counter() - wall)
         traj.observations.append(obs)
+        self._keep_poses()
         if res.diverged:
             self.fail(f"move {t}: simulation diverged: {res.reason}")
             return obs, res
@@ -113,6 +187,7 @@ class EpisodeLoop:
             if settle > 0:      # the grippers hold still first; the episode's last observation is after it
                 held = self.system.hold(settle)
                 obs = traj.observations[-1] = self.system.observe()
+                self._keep_poses(replace=True)
                 traj.sim_time[-1] += held.duration
                 traj.grip_force[-1] = max(traj.grip_force[-1], held.max_grip_force)
                 traj.joint_excess[-1] = max(traj.joint_excess[-1], held.max_joint_excess)
@@ -135,11 +210,13 @@ class EpisodeLoop:
             self.trajectory.costs = self.task.cost.of_trajectory(self.trajectory)
 
 
-def rollout(system, policy, ic=None, *, task: Task | None = None, callback=None) -> Trajectory:
+def rollout(system, policy, ic=None, *, task: Task | None = None, callback=None,
+            frame_every: float | None = None) -> Trajectory:
     """Run `policy` from initial condition `ic` in `task` (default: the task the policy names, or its
-    moves with no stage judged); `callback(system)` is called at every setpoint update."""
+    moves with no stage judged); `callback(system)` is called at every setpoint update; `frame_every`
+    (sim seconds) keeps the poses between moves too, for a replay (see EpisodeLoop)."""
     task = Task.for_policy(policy) if task is None else task
-    loop = EpisodeLoop(system, task, callback)
+    loop = EpisodeLoop(system, task, callback, frame_every)
     obs = loop.start(ic)
     policy.reset(obs, system)
     while not loop.done:
@@ -152,9 +229,10 @@ def rollout(system, policy, ic=None, *, task: Task | None = None, callback=None)
     return loop.trajectory
 
 
-def run_demonstration(system, demonstration="", ic=None, stage="all", callback=None) -> Trajectory:
+def run_demonstration(system, demonstration="", ic=None, stage="all", callback=None,
+                      frame_every: float | None = None) -> Trajectory:
     """Run a demonstration (default: the backend's open-loop one) through `stage`, judging each stage."""
     from lacectl.controllers.demonstration import Demonstration
     demo = (demonstration if isinstance(demonstration, Demonstration)
             else Demonstration.load(demonstration or f"{system.info.backend}-open-loop"))
-    return rollout(system, demo.policy(stage), ic, task=demo.task(stage), callback=callback)
+    return rollout(system, demo.policy(stage), ic, task=demo.task(stage), callback=callback, frame_every=frame_every)

@@ -1,0 +1,221 @@
+"""The 3-D replay: one self-contained HTML file in meshcat's viewer, checked as data and in a real headless
+Chromium (Debian's package; .ci/run installs it), driven over the DevTools protocol on a pipe (stdlib only)."""
+import base64
+import io
+import json
+import os
+import re
+import select
+import shutil
+import subprocess
+import time
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import lacectl
+from lacectl.cli import main
+from lacectl.errors import ConfigError
+from lacectl.replay import LACE_COLORS, export_replay, replay_timeline
+from lacectl.run.rollout import Trajectory
+
+umsgpack = pytest.importorskip("umsgpack", reason="the replay extra (meshcat) is not installed")
+
+
+@pytest.fixture(scope="module")
+def stage1():
+    s = lacectl.make_system("mujoco")
+    traj = lacectl.run_demonstration(s, stage=1, frame_every=0.1)
+    s.close()
+    return traj
+
+
+@pytest.fixture(scope="module")
+def page(stage1, tmp_path_factory):
+    return export_replay(stage1, tmp_path_factory.mktemp("replay") / "stage1.html")
+
+
+def _commands(html: str) -> list:
+    blobs = json.loads(re.search(r"var blobs = (\[.*?\]);", html, flags=re.S).group(1))
+    return [umsgpack.unpackb(base64.b64decode(b)) for b in blobs]
+
+
+def test_the_page_is_self_contained(page):
+    html = page.read_text()
+    import meshcat
+    from pathlib import Path
+    bundle = (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text()
+    assert bundle[:2000] in html                       # meshcat's three.js viewer, embedded
+    assert not re.search(r"<(script|link|img)[^>]+(src|href)=", html)   # nothing loaded from elsewhere
+    assert "fetch(" not in html.replace(bundle, "")
+
+
+def test_the_scene_holds_shoe_laces_grippers_and_their_motion(stage1, page):
+    cmds = _commands(page.read_text())
+    objects = {c["path"] for c in cmds if c["type"] == "set_object"}
+    for arm in ("left", "right"):
+        assert {f"/lacectl/laces/{arm}/link{i:02d}/shape" for i in range(19)} <= objects
+        assert {f"/lacectl/grippers/{arm}/body", f"/lacectl/grippers/{arm}/finger0/shape"} <= objects
+    assert "/lacectl/shoe" in objects
+    anim = next(c for c in cmds if c["type"] == "set_animation")
+    tracks = {a["path"]: a["clip"]["tracks"] for a in anim["animations"]}
+    link = tracks["/lacectl/laces/left/link05"]
+    times = [k["time"] for k in link[0]["keys"]]
+    assert len(times) == len(stage1.frames) and times[0] == 0
+    assert times[-1] == pytest.approx(stage1.frames[-1].time - stage1.frames[0].time)
+    start, end = link[0]["keys"][0]["value"], link[0]["keys"][-1]["value"]
+    np.testing.assert_allclose(start, stage1.frames[0].link_starts[0, 5])
+    np.testing.assert_allclose(end, stage1.frames[-1].link_starts[0, 5])
+    assert link[1]["name"] == ".quaternion" and len(link[1]["keys"][0]["value"]) == 4
+
+
+def test_the_timeline_names_moves_and_verdicts(stage1):
+    tl = replay_timeline(stage1)
+    assert tl["move_names"] == stage1.move_names and tl["move_stage"] == [1, 1, 1, 1]
+    assert tl["stages"] == [{"stage": 1, "name": "lift both laces", "end": 4, "ok": True, "why": ""}]
+    assert tl["moves_done"][0] == 0 and tl["moves_done"][-1] == 4 and tl["duration"] > 5
+
+
+def test_a_failed_stage_shows_why(stage1):
+    failed = Trajectory(**{**stage1.__dict__, "success": {1: False},
+                           "failures": ["stage 1: left gripper does not touch the left lace"]})
+    tl = replay_timeline(failed)
+    assert tl["stages"][0]["ok"] is False and tl["stages"][0]["why"] == "left gripper does not touch the left lace"
+
+
+def test_no_poses_is_a_clear_error(stage1, tmp_path):
+    bare = Trajectory(**{**stage1.__dict__, "links": [], "frames": []})
+    with pytest.raises(ConfigError, match="no lace poses to replay"):
+        export_replay(bare, tmp_path / "x.html")
+
+
+def test_the_command_writes_the_page_and_refuses_a_bad_file(stage1, tmp_path, capsys):
+    saved = stage1.save(tmp_path / "ep.npz")
+    assert main(["replay", str(saved), "--html", str(tmp_path / "ep.html")]) == 0
+    out = capsys.readouterr()
+    assert "wrote" in out.out and (tmp_path / "ep.html").stat().st_size > 500_000
+    assert "40/40" in out.err                        # the export's progress, plain lines off a terminal
+    (tmp_path / "bad.npz").write_bytes(b"not a trajectory")
+    assert main(["replay", str(tmp_path / "bad.npz")]) == 2
+    assert "lacectl: error: trajectory" in capsys.readouterr().err
+
+
+# --- in a real browser -----------------------------------------------------------------------------------
+BROWSER = next((shutil.which(b) for b in ("chromium", "chromium-browser", "google-chrome") if shutil.which(b)), None)
+
+
+def _onto_3_and_4(read_end, write_end):
+    """In the child: the pipe ends as fds 3 and 4, inheritable (dup first: either may already be 3 or 4)."""
+    r, w = os.dup(read_end), os.dup(write_end)
+    os.dup2(r, 3)
+    os.dup2(w, 4)
+
+
+class Chromium:
+    """Headless Chromium over --remote-debugging-pipe: JSON messages, NUL-terminated, on fds 3 and 4."""
+
+    def __init__(self, profile, size=(1000, 700)):
+        to_r, self._to_w = os.pipe()
+        self._from_r, from_w = os.pipe()
+        self.proc = subprocess.Popen(
+            [BROWSER, "--headless", "--no-sandbox", "--remote-debugging-pipe", "--use-angle=swiftshader",
+             "--enable-unsafe-swiftshader", "--hide-scrollbars", f"--window-size={size[0]},{size[1]}",
+             f"--user-data-dir={profile}", "--no-first-run", "about:blank"],
+            close_fds=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,    # fds 3 and 4 survive exec
+            preexec_fn=lambda: _onto_3_and_4(to_r, from_w))
+        os.close(to_r)
+        os.close(from_w)
+        self._buf, self._id, self.events = b"", 0, []
+        target = next(t for t in self.call("Target.getTargets")["targetInfos"] if t["type"] == "page")
+        self.session = self.call("Target.attachToTarget", targetId=target["targetId"], flatten=True)["sessionId"]
+        self.call("Page.enable", session=True)
+
+    def call(self, method, session=False, **params):
+        self._id += 1
+        msg = {"id": self._id, "method": method, "params": params}
+        if session:
+            msg["sessionId"] = self.session
+        os.write(self._to_w, json.dumps(msg).encode() + b"\0")
+        while True:
+            reply = self._read()
+            if reply.get("id") == self._id:
+                if "error" in reply:
+                    raise RuntimeError(f"{method}: {reply['error']}")
+                return reply["result"]
+            self.events.append(reply)
+
+    def _read(self, deadline_s=60):
+        while b"\0" not in self._buf:
+            if not select.select([self._from_r], [], [], deadline_s)[0]:       # never hang the suite
+                raise RuntimeError(f"chromium sent nothing for {deadline_s} s")
+            chunk = os.read(self._from_r, 1 << 20)
+            if not chunk:
+                raise RuntimeError("chromium closed its DevTools pipe")
+            self._buf += chunk
+        msg, self._buf = self._buf.split(b"\0", 1)
+        return json.loads(msg)
+
+    def open(self, url):
+        """Load `url` afresh (by way of about:blank: a change of fragment alone would not reload the page)."""
+        self.call("Page.navigate", session=True, url="about:blank")
+        self.call("Page.navigate", session=True, url=url)
+        self.wait_for(f"location.href === {json.dumps(url)} && document.readyState === 'complete'", f"load {url}")
+        self.events.clear()
+
+    def js(self, expression):
+        return self.call("Runtime.evaluate", session=True, expression=expression, returnByValue=True)["result"].get("value")
+
+    def wait_for(self, expression, what, deadline_s=120):
+        """Poll until `expression` is true; a deadline only so a broken page cannot hang the suite."""
+        end = time.monotonic() + deadline_s
+        while not self.js(expression):
+            if time.monotonic() > end:
+                raise AssertionError(f"the replay never got to {what}")
+            time.sleep(0.1)
+
+    def screenshot(self) -> np.ndarray:
+        data = self.call("Page.captureScreenshot", session=True, format="png")["data"]
+        return np.asarray(Image.open(io.BytesIO(base64.b64decode(data))).convert("RGB")).astype(int)
+
+    def close(self):
+        self.proc.terminate()
+        self.proc.wait(timeout=30)
+
+
+def _lace_mask(img, color):
+    """Pixels of a lace's colour under lighting: the same dominant channel, the others well below it."""
+    want = np.array([(color >> 16) & 255, (color >> 8) & 255, color & 255])
+    main = int(np.argmax(want))
+    others = [c for c in range(3) if c != main]
+    return (img[..., main] > 60) & np.all(img[..., others] < 0.55 * img[..., [main]], axis=-1)
+
+
+@pytest.mark.skipif(BROWSER is None, reason="no Chromium on this machine (apt-get install chromium; .ci/run "
+                                            "installs it where apt-get is available)")
+def test_it_plays_to_the_end_in_a_real_browser(page, tmp_path):
+    browser = Chromium(tmp_path / "profile")
+    try:
+        browser.open(page.as_uri())
+        assert browser.js("document.body.dataset.replay") == "playing"
+        assert browser.js("viewer.animator.duration") == pytest.approx(8.355, abs=0.1)
+        browser.js("viewer.animator.mixer.timeScale = 4")         # meshcat's playback speed, to save time
+        browser.wait_for("document.body.dataset.replay === 'ended'", "its end")
+        overlay = browser.js("document.getElementById('lacectl-overlay').innerText")
+        assert "all 4 moves done" in overlay and "stage 1 (lift both laces): SUCCESS" in overlay
+        end = browser.screenshot()
+        browser.open(page.as_uri() + "#t=0")
+        assert browser.js("document.body.dataset.replay") == "held"
+        assert "move 1 / 4 [stage 1]: tilt up and align" in browser.js(
+            "document.getElementById('lacectl-overlay').innerText")
+        start = browser.screenshot()
+    finally:
+        browser.close()
+    Image.fromarray(end.astype(np.uint8)).save(tmp_path / "end.png")
+    for arm, color in LACE_COLORS.items():
+        m0, m1 = _lace_mask(start, color), _lace_mask(end, color)
+        assert m0.sum() > 500 and m1.sum() > 500, f"the {arm} lace is not drawn ({m0.sum()}, {m1.sum()} px)"
+        overlap = (m0 & m1).sum() / min(m0.sum(), m1.sum())
+        top0, top1 = np.argwhere(m0)[:, 0].min(), np.argwhere(m1)[:, 0].min()
+        assert overlap < 0.8, f"the {arm} lace did not move between t = 0 and the end (overlap {overlap:.2f})"
+        assert top1 < top0 - 20, f"the {arm} lace was not lifted on screen (top row {top0} -> {top1})"
