@@ -25,7 +25,7 @@ import numpy as np  # noqa: E402
 
 from lacectl.errors import ConfigError  # noqa: E402
 from lacectl.sim.gripper_control import steps_per_update  # noqa: E402
-from lacectl.sim.lace_geometry import hanging_angles  # noqa: E402
+from lacectl.sim.lace_geometry import angles_towards, hanging_angles  # noqa: E402
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo  # noqa: E402
 NAMES = ("left", "right")
 LACE_RGBA = ("0.85 0.2 0.15 1", "0.15 0.35 0.85 1")
@@ -288,12 +288,13 @@ class MuJoCoShoeSystem(ShoeSystem):
     def _restore_world(self):
         mujoco.mj_resetData(self.model, self.data)
 
-    def _place_lace(self, arm, offsets, q):
+    def _place_lace(self, arm, offsets, rest):
         d, la, side = self.data, self.scene.lace, SIDES[arm]
         R = _rpy_matrix(offsets[3:]) @ _anchor_rotation(side)
         d.mocap_pos[self._mocap[arm]] = np.array([0.0, side * la.anchor_y, la.anchor_z]) + offsets[:3]
         d.mocap_quat[self._mocap[arm]] = _quat(R)
-        d.qpos[self._lace_qpos[arm]] = hanging_angles(R, len(la.link_lengths)) if q is None else q
+        d.qpos[self._lace_qpos[arm]] = (hanging_angles(R, len(la.link_lengths)) if rest is None
+                                        else angles_towards(R, rest.directions, rest.bounds))
         d.qvel[self._lace_dof[arm]] = 0.0
 
     def _lace_q(self, arm):

@@ -35,7 +35,7 @@ from pybullet_utils.bullet_client import BulletClient  # noqa: E402
 
 from lacectl.errors import ConfigError  # noqa: E402
 from lacectl.sim.gripper_control import SpatialPID, steps_per_update  # noqa: E402
-from lacectl.sim.lace_geometry import hanging_angles  # noqa: E402
+from lacectl.sim.lace_geometry import angles_towards, hanging_angles  # noqa: E402
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo  # noqa: E402
 
 LACE_COLORS = ([0.85, 0.2, 0.15, 1], [0.15, 0.35, 0.85, 1])
@@ -235,15 +235,16 @@ class PyBulletShoeSystem(ShoeSystem):
             self._new_world()
         self.client.restoreState(self._world_state)
 
-    def _place_lace(self, arm, offsets, q):
+    def _place_lace(self, arm, offsets, rest):
         c, la, side = self.client, self.scene.lace, SIDES[arm]
         body = self.laces[arm]
         anchor = np.array([0.0, side * la.anchor_y, la.anchor_z]) + offsets[:3]
         q_anchor = pb.multiplyTransforms([0, 0, 0], pb.getQuaternionFromEuler(offsets[3:].tolist()),
                                          [0, 0, 0], _rot_x(-side * math.pi / 2))[1]
         c.resetBasePositionAndOrientation(body, anchor.tolist(), q_anchor)
-        if q is None:
-            q = hanging_angles(np.array(pb.getMatrixFromQuaternion(q_anchor)).reshape(3, 3), len(la.link_lengths))
+        R = np.array(pb.getMatrixFromQuaternion(q_anchor)).reshape(3, 3)
+        q = (hanging_angles(R, len(la.link_lengths)) if rest is None
+             else angles_towards(R, rest.directions, rest.bounds))
         for j, a in enumerate(q):
             c.resetJointState(body, j, float(a), 0.0)
 

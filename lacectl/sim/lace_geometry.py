@@ -66,10 +66,15 @@ def _universal(R_parent, direction):
     d = R_parent.T @ direction
     beta = math.asin(max(-1.0, min(1.0, d[0])))
     alpha = math.atan2(-d[1], d[2])
+    return alpha, beta, _child_frame(R_parent, alpha, beta)
+
+
+def _child_frame(R_parent, alpha, beta):
+    """The child link's frame after a universal joint at angles alpha (about parent x), then beta (about y)."""
     ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
     Rx = np.array([[1, 0, 0], [0, ca, -sa], [0, sa, ca]])
     Ry = np.array([[cb, 0, sb], [0, 1, 0], [-sb, 0, cb]])
-    return alpha, beta, R_parent @ Rx @ Ry
+    return R_parent @ Rx @ Ry
 
 
 def hanging_angles(R_anchor, n_links):
@@ -83,6 +88,24 @@ def hanging_angles(R_anchor, n_links):
             break
         a, b, R = _universal(R, target)
         angles += [a, b]
+    return angles
+
+
+def angles_towards(R_anchor, directions, bounds):
+    """Joint angles pointing each link after the anchor along `directions` ((n - 1, 3), world frame), link by
+    link from the anchor, each angle held within +-bounds (2 (n - 1),: the joint limit, or the rest's own angle
+    where a soft limit let it rest past that); a link the bounds keep from its direction is aimed from where
+    they put it. With the directions of the nominal rest this places a perturbed lace in the rest's shape,
+    hanging from its moved anchor; from the nominal anchor it gives the rest's own angles, to rounding."""
+    angles, R = [], R_anchor
+    for i, direction in enumerate(directions):
+        a, b, child = _universal(R, direction)
+        ba, bb = bounds[2 * i], bounds[2 * i + 1]
+        if abs(a) > ba or abs(b) > bb:
+            a, b = min(max(a, -ba), ba), min(max(b, -bb), bb)
+            child = _child_frame(R, a, b)
+        angles += [a, b]
+        R = child
     return angles
 
 

@@ -112,10 +112,11 @@ class SimConfig:
     timestep: float = _num(0.001, 0, 0.01, lo_open=True, doc="s")
     solver_iterations: int = _num(50, 1, 10000)
     gravity: float = _num(-9.81)
-    settle_time: float = _num(0.5, 0, doc="s the laces settle after an initial condition")
-    rest_settle_time: float = _num(3.0, 0, doc="s the nominal laces settle, heavily damped, once when the system "
-                                   "is built: the rest state every initial condition starts from (0: hanging "
-                                   "straight from the anchors, still swinging; the start before December 2026)")
+    settle_time: float = _num(1.5, 0, doc="s the laces settle after an initial condition is placed (damped, from "
+                              "the rest shape; undamped where rest_settle_time is 0)")
+    rest_settle_time: float = _num(3.0, 0, doc="s the nominal laces settle, damped, once when the system is built: "
+                                   "the rest shape every initial condition is placed in (0: hanging straight from "
+                                   "the anchors and swinging; with settle_time 0.5, the start before December 2026)")
     max_speed: float = _num(20.0, 0, lo_open=True, doc="m/s above which a body has diverged")
     max_link_gap: float = _num(0.01, 0, lo_open=True, doc="m: lace links further apart are torn")
     max_joint_excess: float = _num(0.5, 0, lo_open=True, doc="rad past lace.joint_limit at which a lace is broken")

@@ -71,6 +71,14 @@ class MoveResult:
 
 
 @dataclass(frozen=True)
+class RestShape:
+    """A lace at rest: its links' directions after the anchor (n - 1, 3), world frame, and per joint angle the
+    bound a placement keeps within (the joint limit, or the rest's own angle where a soft limit let it past)."""
+    directions: np.ndarray
+    bounds: np.ndarray
+
+
+@dataclass(frozen=True)
 class SystemInfo:
     """What a backend is, as data: its name, engine version, timestep and engine settings."""
     backend: str
@@ -105,7 +113,7 @@ class ShoeSystem(abc.ABC):
         self.geometry = LaceGeometry(scene.lace)
         self.setpoints: list[SetpointGenerator] = []     # one per gripper, left then right
         self._time = 0.0
-        self._rest_q = None     # per lace, its joint positions at rest (found once, on the first reset)
+        self._rest = None       # per lace, its links' directions at rest (found once, on the first reset)
 
     # --- the control flow, the same for every backend -----------------------------
     def reset(self, ic: InitialCondition | None = None) -> Observation:
@@ -114,23 +122,29 @@ class ShoeSystem(abc.ABC):
         ic = InitialCondition.nominal() if ic is None else ic
         if not isinstance(ic, InitialCondition):
             raise TypeError(f"ic = {ic!r}: expected an InitialCondition or None")
-        if self._rest_q is None and self.scene.sim.rest_settle_time > 0:
+        if self._rest is None and self.scene.sim.rest_settle_time > 0:
             key = (type(self), self.scene.to_yaml())
             if key not in _REST_CACHE:
                 _REST_CACHE[key] = self._find_rest()
-            self._rest_q = _REST_CACHE[key]
-        self._place_start(ic, self._rest_q)
+            self._rest = _REST_CACHE[key]
+        self._place_start(ic, self._rest)
         if self.scene.sim.settle_time > 0:
-            self._run(self.scene.sim.settle_time, stop_when_settled=False)
+            # from the rest shape the laces settle damped, as the rest was found; hung straight, they swing
+            self._run(self.scene.sim.settle_time, stop_when_settled=False,
+                      callback=None if self._rest is None else self._damp_laces)
         self._time = 0.0
         return self.observe()
 
-    def _place_start(self, ic: InitialCondition, rest_q) -> None:
-        """The built world with each lace placed for `ic` (at `rest_q[arm]`, or hanging straight where
-        None) and the grippers at their start, time 0."""
+    def _damp_laces(self, system) -> None:
+        """Per control update: every lace velocity scaled down, mass-proportional damping at REST_DECAY."""
+        self._scale_lace_velocities(math.exp(-REST_DECAY * self._per_update * self.dt))
+
+    def _place_start(self, ic: InitialCondition, rest) -> None:
+        """The built world with each lace placed for `ic` (in the rest's shape, or hanging straight where
+        `rest` is None) and the grippers at their start, time 0."""
         self._restore_world()
         for arm, offsets in enumerate(ic.offsets):
-            self._place_lace(arm, offsets, None if rest_q is None else rest_q[arm])
+            self._place_lace(arm, offsets, None if rest is None else rest[arm])
         g = self.scene.gripper
         self.setpoints = [SetpointGenerator(self.scene.controller, p, g.start_width)
                           for p in (g.left_position, g.right_position)]
@@ -141,13 +155,13 @@ class ShoeSystem(abc.ABC):
         """The nominal laces' rest: hung straight, then `sim.rest_settle_time` s with the grippers holding
         their start and every lace velocity scaled by exp(-REST_DECAY * dt) at each control update: damping
         in proportion to mass, so every swing, the slowest included, dies at REST_DECAY / 2 per second or
-        faster. Only the joint positions are kept (relative to each anchor, so an initial condition moves
-        and turns the rest shape with it)."""
+        faster. Kept: each lace's link directions after its anchor (world frame), the shape an initial
+        condition hangs from its moved anchor (lace_geometry.angles_towards)."""
         self._place_start(InitialCondition.nominal(), None)
-        factor = math.exp(-REST_DECAY * self._per_update * self.dt)
-        self._run(self.scene.sim.rest_settle_time, stop_when_settled=False,
-                  callback=lambda system: system._scale_lace_velocities(factor))
-        return [np.array(self._lace_q(arm), dtype=float) for arm in (0, 1)]
+        self._run(self.scene.sim.rest_settle_time, stop_when_settled=False, callback=self._damp_laces)
+        limit = self.scene.lace.joint_limit if self.scene.lace.joint_limit < math.pi else math.inf
+        return [RestShape(self.lace_links(lace)[1][1:, :, 2].copy(), np.maximum(limit, np.abs(self._lace_q(arm))))
+                for arm, lace in enumerate(LACES)]
 
     def move(self, move: Move, callback=None) -> MoveResult:
         """Run one motion primitive until both grippers settle or `controller.move_time_limit`.
@@ -210,14 +224,14 @@ class ShoeSystem(abc.ABC):
         """Back to the world as built, grippers and laces at rest where it put them."""
 
     @abc.abstractmethod
-    def _place_lace(self, arm: int, offsets: np.ndarray, q: np.ndarray | None) -> None:
+    def _place_lace(self, arm: int, offsets: np.ndarray, rest: "RestShape | None") -> None:
         """Move lace `arm`'s (0 left, 1 right) welded anchor by offsets (dx, dy, dz, roll, pitch, yaw)
-        about its inner end, its joints at positions `q` (as `_lace_q` reads them), at rest; where q is
-        None, the rest of the lace hanging straight down from the anchor (hanging_angles)."""
+        about its inner end, the links after it in the `rest` shape (angles_towards(R_anchor,
+        rest.directions, rest.bounds)), or, where None, hanging straight down from it (hanging_angles); at rest."""
 
     @abc.abstractmethod
     def _lace_q(self, arm: int) -> np.ndarray:
-        """Lace `arm`'s joint positions, anchor to tip, in the order `_place_lace` takes them."""
+        """Lace `arm`'s joint positions, anchor to tip (two per joint: about the parent's x, then y)."""
 
     @abc.abstractmethod
     def _scale_lace_velocities(self, factor: float) -> None:

@@ -52,19 +52,22 @@ def lace_points(system):
     return np.concatenate([system.lace_links(lace)[0] for lace in ("left", "right")])
 
 
-def test_the_nominal_start_is_at_rest(system):
-    """Every lace link slower than 1 mm/s at t = 0, and still so after 3 s with the grippers holding."""
-    system.reset()
-    before = lace_points(system)
-    system.hold(0.05)
-    assert np.linalg.norm(lace_points(system) - before, axis=1).max() / 0.05 < 1e-3
-    system.hold(3.0)
-    assert np.linalg.norm(lace_points(system) - before, axis=1).max() < 1e-3
+def test_every_start_is_at_rest(system):
+    """Nominal and perturbed: every lace link slower than 1 mm/s at t = 0, and still so after 3 s with the
+    grippers holding."""
+    for ic in (None, load_condition_set("benchmark")[7]):
+        system.reset(ic)
+        before = lace_points(system)
+        system.hold(0.05)
+        assert np.linalg.norm(lace_points(system) - before, axis=1).max() / 0.05 < 1e-3
+        system.hold(2.95)
+        assert np.linalg.norm(lace_points(system) - before, axis=1).max() < 1e-3
 
 
 def test_the_old_hanging_start_swings(backend):
     """rest_settle_time 0 is the start before the rest: hung straight, it swings at about 0.1 m/s."""
-    with lacectl.make_system(backend, SceneConfig.from_dict({"sim": {"rest_settle_time": 0.0}})) as s:
+    scene = SceneConfig.from_dict({"sim": {"rest_settle_time": 0.0, "settle_time": 0.5}})
+    with lacectl.make_system(backend, scene) as s:
         before = lace_points(s)
         s.hold(0.05)
         assert np.linalg.norm(lace_points(s) - before, axis=1).max() / 0.05 > 0.03
@@ -72,13 +75,24 @@ def test_the_old_hanging_start_swings(backend):
 
 def test_the_rest_is_found_the_same_by_every_build(system, backend):
     from lacectl.sim import system as base
-    cached = [q.copy() for q in system._rest_q]
+    cached = system._rest
     base._REST_CACHE.clear()
     with lacectl.make_system(backend) as fresh:
-        assert all(np.array_equal(a, b) for a, b in zip(cached, fresh._rest_q))
-    # a perturbed start turns the rest shape with its anchor: the joints start where the rest put them
+        for a, b in zip(cached, fresh._rest):
+            assert np.array_equal(a.directions, b.directions) and np.array_equal(a.bounds, b.bounds)
+
+
+def test_a_perturbed_lace_hangs_in_the_rest_shape_from_its_moved_anchor(system):
+    """An initial condition moves and turns the anchor link; the links after it keep their rest directions
+    (the first joint takes up the turn), within the joint limits."""
+    system.reset()
+    rest = [system.lace_links(lace)[1][1:, :, 2] for lace in ("left", "right")]
     system.reset(load_condition_set("benchmark")[2])
     assert system.joint_excess() < 0.05
+    for lace, r in zip(("left", "right"), rest):
+        dirs = system.lace_links(lace)[1][1:, :, 2]
+        angle = np.arccos(np.clip(np.einsum("ij,ij->i", dirs, r), -1, 1))
+        assert np.median(angle) < 0.05         # most links point as at rest
 
 
 def test_keypoints_are_5cm_apart_along_the_lace(system):
