@@ -59,8 +59,8 @@ def test_bad_condition_shape():
 
 def test_demonstration_data():
     demo = Demonstration.load("pybullet-open-loop")
-    assert len(demo.full_policy) == 12 and demo.stage_ends(1) == {1: 4}
-    assert demo.stage_ends("all") == {1: 4, 2: 12}
+    assert len(demo.full_policy) == 15 and demo.stage_ends(1) == {1: 4}
+    assert demo.stage_ends("all") == {1: 4, 2: 15}
     sparse = Demonstration.load("pybullet-open-loop-sparse7")
     assert sparse.stage_ends(1) == {1: 7}
     # the same path, cut into more moves

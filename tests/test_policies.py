@@ -14,7 +14,7 @@ def closed():
 
 def test_open_loop_vector_round_trips_exactly(demo):
     pol = demo.full_policy
-    assert isinstance(pol, OpenLoopPolicy) and pol.vector.shape == (96,)
+    assert isinstance(pol, OpenLoopPolicy) and pol.vector.shape == (15 * 8,)
     assert pol.names[:5] == ["m00.left.dx", "m00.left.dy", "m00.left.dz", "m00.left.dw", "m00.right.dx"]
     lo, hi = pol.bounds
     v = np.random.default_rng(0).uniform(lo, hi)
@@ -44,8 +44,8 @@ def test_demonstration_file_round_trips(tmp_path, name):
 
 def test_bad_vectors_are_clear_errors(demo, closed):
     pol = demo.full_policy
-    with pytest.raises(PolicyError, match="expected 96 numbers"):
-        pol.with_vector(np.zeros(95))
+    with pytest.raises(PolicyError, match="expected 120 numbers"):
+        pol.with_vector(np.zeros(119))
     v = pol.vector
     v[1] = np.nan
     with pytest.raises(PolicyError, match=r"m00.left.dy is nan"):

@@ -1,11 +1,13 @@
 name: mujoco-closed-loop
 kind: closed-loop
 backend: mujoco
-description: 'The open-loop demonstration (mujoco-open-loop) re-expressed relative to the laces with ClosedLoopPolicy.from_open_loop
-  from the nominal condition: per move and arm, the gripper goes to the point p metres along `lace` (from its anchor at the
-  shoe, as seen when the move starts) plus `offset` (world frame, m), and changes its width by dw. Each arm tracks the lace
-  point nearest its commanded position at the start of the move. From the nominal condition it commands the same targets as
-  the open-loop demonstration (to 1 micrometre); under perturbation the targets follow the laces.'
+description: 'The open-loop demonstration (mujoco-open-loop) re-expressed relative to the laces: stage 1 (moves 0-3) is mujoco-closed-loop''s,
+  unchanged; stage 2 is re-expressed from the nominal condition with each arm tracking its own lace at p = 0.05 m (the end
+  of the lace''s first link, welded to the shoe, so the twist is placed relative to where the anchors are; ClosedLoopPolicy.from_open_loop''s
+  rule, the nearest lace point, tracks the point of the lace that happens to hang over the fingers, and that point slides
+  as the lace slides over them): per move and arm, the gripper goes to the point p metres along `lace` (from its anchor, as
+  seen when the move starts) plus `offset` (world frame, m), and changes its width by dw. From the nominal condition it commands
+  the same targets as the open-loop demonstration.'
 moves:
 - name: tilt up and align
   stage: 1
@@ -55,99 +57,135 @@ moves:
     p: 0.27
     offset: [-0.03596729042183945, 0.07959347590543273, 0.19999103915053085]
     dw: 0.0
-- name: lift
+- name: lift both laces to 1.05 m
   stage: 2
   left:
     lace: left
-    p: 0.27
-    offset: [0.23625806576245606, 0.01768362863579384, -0.006197953651635557]
-    dw: 0.1
-  right:
-    lace: right
-    p: 0.27
-    offset: [-0.13621501191876895, 0.08210659208814824, 0.09364537049393051]
-    dw: 0.0
-- name: come together
-  stage: 2
-  left:
-    lace: left
-    p: 0.14
-    offset: [0.002167248638554428, 0.09013490965623765, 0.03677557650397001]
+    p: 0.05
+    offset: [-0.12, -0.105, 0.45000000000000007]
     dw: 0.0
   right:
     lace: right
-    p: 0.32
-    offset: [-0.030640012859153874, -0.047262750837277046, -0.015553078873583592]
+    p: 0.05
+    offset: [0.12, 0.105, 0.45000000000000007]
     dw: 0.0
-- name: close left gripper
+- name: to the circle round the shoe top
   stage: 2
   left:
     lace: left
-    p: 0.21
-    offset: [-0.023435235480291985, 0.019583960015812307, 0.04094843675527671]
-    dw: -0.1
-  right:
-    lace: right
-    p: 0.32
-    offset: [-0.015922041364416675, 0.043131036373184786, -0.02780264275397315]
-    dw: 0.0
-- name: align for 2nd lace 1
-  stage: 2
-  left:
-    lace: left
-    p: 0.23
-    offset: [-0.03001979550314922, -0.09313999189188275, 0.11089413342914489]
+    p: 0.05
+    offset: [0.0, -0.06000000000000001, 0.45000000000000007]
     dw: 0.0
   right:
     lace: right
-    p: 0.33
-    offset: [-0.06326199565493827, 0.044834942351052925, -0.07845817556909496]
+    p: 0.05
+    offset: [0.0, 0.06000000000000001, 0.45000000000000007]
     dw: 0.0
-- name: align for 2nd lace 2
+- name: turn round each other 1/8
   stage: 2
   left:
     lace: left
-    p: 0.37
-    offset: [-0.0011727329815238302, -0.04597169237256889, 0.02171943095558837]
+    p: 0.05
+    offset: [0.1202081528017131, -0.010208152801713083, 0.45000000000000007]
     dw: 0.0
   right:
     lace: right
-    p: 0.15
-    offset: [0.030006118538718735, -0.13549153739260947, -0.05279343812299009]
-    dw: 0.1
-- name: close right gripper
+    p: 0.05
+    offset: [-0.1202081528017131, 0.010208152801713083, 0.45000000000000007]
+    dw: 0.0
+- name: turn round each other 2/8
   stage: 2
   left:
     lace: left
-    p: 0.37
-    offset: [-0.0027349728140284163, -0.04299376625191263, -0.02703287468981086]
+    p: 0.05
+    offset: [0.17, 0.11, 0.45000000000000007]
     dw: 0.0
   right:
-    lace: left
-    p: 0.0
-    offset: [-0.03, 0.024999999999999967, 0.010000000000000009]
-    dw: -0.1
-- name: final pull 1
+    lace: right
+    p: 0.05
+    offset: [-0.17, -0.11, 0.45000000000000007]
+    dw: 0.0
+- name: turn round each other 3/8
   stage: 2
   left:
     lace: left
-    p: 0.37
-    offset: [-0.001632099180824395, -0.1429099511154916, -0.07638199945389779]
+    p: 0.05
+    offset: [0.1202081528017131, 0.23020815280171308, 0.45000000000000007]
     dw: 0.0
   right:
-    lace: left
-    p: 0.0
-    offset: [-0.03, 0.12499999999999997, 0.10999999999999999]
+    lace: right
+    p: 0.05
+    offset: [-0.1202081528017131, -0.23020815280171308, 0.45000000000000007]
     dw: 0.0
-- name: final pull 2
+- name: turn round each other 4/8
   stage: 2
   left:
     lace: left
-    p: 0.29
-    offset: [-0.14526404444735203, -0.2494985521810103, -0.0904274825851713]
+    p: 0.05
+    offset: [1.3877787807814457e-17, 0.28, 0.45000000000000007]
     dw: 0.0
   right:
+    lace: right
+    p: 0.05
+    offset: [-1.3877787807814457e-17, -0.28, 0.45000000000000007]
+    dw: 0.0
+- name: turn round each other 5/8
+  stage: 2
+  left:
     lace: left
-    p: 0.59
-    offset: [0.00011768292209053677, 0.35199375026520074, -0.037376619919949894]
+    p: 0.05
+    offset: [-0.12020815280171308, 0.23020815280171308, 0.45000000000000007]
+    dw: 0.0
+  right:
+    lace: right
+    p: 0.05
+    offset: [0.12020815280171308, -0.23020815280171308, 0.45000000000000007]
+    dw: 0.0
+- name: turn round each other 6/8
+  stage: 2
+  left:
+    lace: left
+    p: 0.05
+    offset: [-0.17, 0.11000000000000003, 0.45000000000000007]
+    dw: 0.0
+  right:
+    lace: right
+    p: 0.05
+    offset: [0.17, -0.11000000000000003, 0.45000000000000007]
+    dw: 0.0
+- name: turn round each other 7/8
+  stage: 2
+  left:
+    lace: left
+    p: 0.05
+    offset: [-0.12020815280171311, -0.010208152801713083, 0.45000000000000007]
+    dw: 0.0
+  right:
+    lace: right
+    p: 0.05
+    offset: [0.12020815280171311, 0.010208152801713083, 0.45000000000000007]
+    dw: 0.0
+- name: turn round each other 8/8
+  stage: 2
+  left:
+    lace: left
+    p: 0.05
+    offset: [-2.7755575615628914e-17, -0.06000000000000001, 0.45000000000000007]
+    dw: 0.0
+  right:
+    lace: right
+    p: 0.05
+    offset: [2.7755575615628914e-17, 0.06000000000000001, 0.45000000000000007]
+    dw: 0.0
+- name: pull apart, the twist down to the shoe
+  stage: 2
+  left:
+    lace: left
+    p: 0.05
+    offset: [0.0, -0.14, 0.25]
+    dw: 0.0
+  right:
+    lace: right
+    p: 0.05
+    offset: [0.0, 0.14, 0.25]
     dw: 0.0

@@ -1,11 +1,13 @@
 name: pybullet-closed-loop
 kind: closed-loop
 backend: pybullet
-description: 'The open-loop demonstration (pybullet-open-loop) re-expressed relative to the laces with ClosedLoopPolicy.from_open_loop
-  from the nominal condition: per move and arm, the gripper goes to the point p metres along `lace` (from its anchor at the
-  shoe, as seen when the move starts) plus `offset` (world frame, m), and changes its width by dw. Each arm tracks the lace
-  point nearest its commanded position at the start of the move. From the nominal condition it commands the same targets as
-  the open-loop demonstration (to 1 micrometre); under perturbation the targets follow the laces.'
+description: 'The open-loop demonstration (pybullet-open-loop) re-expressed relative to the laces: stage 1 (moves 0-3) is
+  pybullet-closed-loop''s, unchanged; stage 2 is re-expressed from the nominal condition with each arm tracking its own lace
+  at p = 0.05 m (the end of the lace''s first link, welded to the shoe, so the twist is placed relative to where the anchors
+  are; ClosedLoopPolicy.from_open_loop''s rule, the nearest lace point, tracks the point of the lace that happens to hang
+  over the fingers, and that point slides as the lace slides over them): per move and arm, the gripper goes to the point p
+  metres along `lace` (from its anchor, as seen when the move starts) plus `offset` (world frame, m), and changes its width
+  by dw. From the nominal condition it commands the same targets as the open-loop demonstration.'
 moves:
 - name: tilt up and align
   stage: 1
@@ -55,99 +57,135 @@ moves:
     p: 0.27
     offset: [-0.03590100467775388, 0.07971438791519259, 0.19981221626206902]
     dw: 0.0
-- name: lift
+- name: lift both laces to 1.05 m
   stage: 2
   left:
     lace: left
-    p: 0.23
-    offset: [0.21445706904914968, 0.014305568415761388, -0.03315892183605562]
-    dw: 0.1
-  right:
-    lace: right
-    p: 0.23
-    offset: [-0.11438284685085488, 0.08543507956099217, 0.06672305229159137]
-    dw: 0.0
-- name: come together
-  stage: 2
-  left:
-    lace: left
-    p: 0.14
-    offset: [0.0028928537699877965, 0.09030062775122757, 0.03791937020288161]
+    p: 0.05
+    offset: [-0.12, -0.10500000059604644, 0.4500000357627869]
     dw: 0.0
   right:
     lace: right
-    p: 0.32
-    offset: [-0.029919475158599183, -0.0404314978387125, -0.021982177340218567]
+    p: 0.05
+    offset: [0.11999999813735485, 0.10500000059604644, 0.44999997615814213]
     dw: 0.0
-- name: close left gripper
+- name: to the circle round the shoe top
   stage: 2
   left:
     lace: left
-    p: 0.43
-    offset: [0.00041786036315834274, -0.04508672918124053, -0.03053515271312679]
-    dw: -0.1
-  right:
-    lace: right
-    p: 0.33
-    offset: [-0.011507316352167438, 0.04529527582737371, -0.029665484610461257]
-    dw: 0.0
-- name: align for 2nd lace 1
-  stage: 2
-  left:
-    lace: left
-    p: 0.42
-    offset: [0.0030155341725842805, -0.1486225023278962, 0.02228341062568051]
+    p: 0.05
+    offset: [-9.313225746154785e-10, -0.05999999314546586, 0.44999997615814213]
     dw: 0.0
   right:
     lace: right
-    p: 0.33
-    offset: [-0.06137082032567474, 0.0457524638055488, -0.0798462570381534]
+    p: 0.05
+    offset: [0.0, 0.06000000059604646, 0.44999997615814213]
     dw: 0.0
-- name: align for 2nd lace 2
+- name: turn round each other 1/8
   stage: 2
   left:
     lace: left
-    p: 0.37
-    offset: [-0.003512763269799865, -0.04791615535671831, 0.01860690181908342]
+    p: 0.05
+    offset: [0.1202081528017131, -0.010208153397759531, 0.44999997615814213]
     dw: 0.0
   right:
     lace: right
-    p: 0.15
-    offset: [0.01280559098796244, -0.14564981147933168, -0.0658300248598549]
-    dw: 0.1
-- name: close right gripper
+    p: 0.05
+    offset: [-0.12020815268529778, 0.010208153397759531, 0.44999997615814213]
+    dw: 0.0
+- name: turn round each other 2/8
   stage: 2
   left:
     lace: left
-    p: 0.38
-    offset: [-0.0003722397214124401, -0.04262879846645705, -0.029625692672976545]
+    p: 0.05
+    offset: [0.17, 0.10999999940395355, 0.4500000357627869]
     dw: 0.0
   right:
-    lace: left
-    p: 0.0
-    offset: [-0.03, 0.024999999999999967, 0.010000000000000009]
-    dw: -0.1
-- name: final pull 1
+    lace: right
+    p: 0.05
+    offset: [-0.17, -0.10999999940395355, 0.44999997615814213]
+    dw: 0.0
+- name: turn round each other 3/8
   stage: 2
   left:
     lace: left
-    p: 0.37
-    offset: [-0.009431639999863975, -0.143062479919903, -0.07766223648328308]
+    p: 0.05
+    offset: [0.12020815466435825, 0.23020815220566665, 0.44999997615814213]
     dw: 0.0
   right:
-    lace: left
-    p: 0.0
-    offset: [-0.03, 0.12499999999999997, 0.10999999999999999]
+    lace: right
+    p: 0.05
+    offset: [-0.12020815373303567, -0.23020815220566665, 0.44999997615814213]
     dw: 0.0
-- name: final pull 2
+- name: turn round each other 4/8
   stage: 2
   left:
     lace: left
-    p: 0.31
-    offset: [-0.12022604946878586, -0.2576320042596155, -0.12814579468487275]
+    p: 0.05
+    offset: [1.3877787807814457e-17, 0.2799999994039536, 0.44999997615814213]
     dw: 0.0
   right:
+    lace: right
+    p: 0.05
+    offset: [-1.3877787807814457e-17, -0.2799999994039536, 0.4500000357627869]
+    dw: 0.0
+- name: turn round each other 5/8
+  stage: 2
+  left:
     lace: left
-    p: 0.6
-    offset: [-0.00505848854780197, 0.34703645832836627, -0.04998328924179085]
+    p: 0.05
+    offset: [-0.1202081523360518, 0.23020815220566665, 0.4500000357627869]
+    dw: 0.0
+  right:
+    lace: right
+    p: 0.05
+    offset: [0.12020815187039051, -0.23020815220566665, 0.44999997615814213]
+    dw: 0.0
+- name: turn round each other 6/8
+  stage: 2
+  left:
+    lace: left
+    p: 0.05
+    offset: [-0.17, 0.10999999940395358, 0.44999997615814213]
+    dw: 0.0
+  right:
+    lace: right
+    p: 0.05
+    offset: [0.17, -0.10999999940395358, 0.44999997615814213]
+    dw: 0.0
+- name: turn round each other 7/8
+  stage: 2
+  left:
+    lace: left
+    p: 0.05
+    offset: [-0.12020815280171311, -0.010208153397759531, 0.44999997615814213]
+    dw: 0.0
+  right:
+    lace: right
+    p: 0.05
+    offset: [0.12020815466435826, 0.010208153397759531, 0.4500000357627869]
+    dw: 0.0
+- name: turn round each other 8/8
+  stage: 2
+  left:
+    lace: left
+    p: 0.05
+    offset: [-3.72529032621749e-09, -0.06000000059604646, 0.44999997615814213]
+    dw: 0.0
+  right:
+    lace: right
+    p: 0.05
+    offset: [2.7755575615628914e-17, 0.06000000059604646, 0.44999997615814213]
+    dw: 0.0
+- name: pull apart, the twist down to the shoe
+  stage: 2
+  left:
+    lace: left
+    p: 0.05
+    offset: [0.0, -0.14000000059604645, 0.24999997615814207]
+    dw: 0.0
+  right:
+    lace: right
+    p: 0.05
+    offset: [-1.862645149230957e-09, 0.14000000059604645, 0.24999997615814207]
     dw: 0.0

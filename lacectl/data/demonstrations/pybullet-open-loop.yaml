@@ -1,27 +1,69 @@
 name: pybullet-open-loop
+kind: open-loop
 backend: pybullet
-description: >
-  The thesis's 12-move human demonstration, retuned for the PyBullet shoe.
-  Per move and arm: [dx, dy, dz, dw] in metres, displacements of the commanded
-  gripper position and width. Stage 1 (moves 0-3) lifts both laces: each
-  gripper hooks its lace on a finger and lifts it over the shoe top. Our
-  grippers start 4 cm further out than the original's (their fingers would
-  touch the hanging laces otherwise), so move 1 reaches 3 cm further in
-  (dy 0.075 instead of 0.045). Moves 4-11 are the original's, untuned. From
-  the nominal condition they make no first throw (the laces' |Lk| is 0.675,
-  the check needs 0.75); from the 100 benchmark conditions 7 runs tie, and 16
-  of the 50 runs that lift both laces break a lace joint in stage 2
-  (docs/results.md, "The first throw, judged for real").
+description: 'Stage 1 (moves 0-3) is the thesis''s human demonstration, unchanged. Stage 2 is a new first throw for pybullet:
+  each lace hangs over its gripper''s fingers (a hook, not a grip), so the grippers lift both laces to 1.05 m, go to a circle
+  of radius 0.17 m round the shoe top''s centre and turn round each other once (8 moves of 45 degrees, the hooks kept high
+  so the laces hang down from them), which twists the two laces round each other once (braid sigma_1^2, a half knot); then
+  they pull apart along y and down so the twist slides down to the shoe top. Per move and arm: [dx, dy, dz, dw] in metres.'
 moves:
-  - {name: tilt up and align,          stage: 1, left: [0.05, 0, 0, 0],      right: [-0.05, 0, 0, 0]}
-  - {name: go towards the shoe,        stage: 1, left: [0, 0.075, -0.04, 0], right: [0, -0.075, -0.04, 0]}
-  - {name: push into the lace,         stage: 1, left: [-0.17, 0, 0, 0],     right: [0.17, 0, 0, 0]}
-  - {name: lift the lace,              stage: 1, left: [0, 0, 0.2, 0],       right: [0, 0, 0.2, 0]}
-  - {name: lift, align, come together, stage: 2, left: [0.2, 0.1, 0, 0.1],   right: [-0.1, 0, 0.1, 0]}
-  - {name: come together,              stage: 2, left: [0, 0.1, 0, 0],       right: [0, -0.1, 0, 0]}
-  - {name: close left gripper,         stage: 2, left: [0, 0, 0, -0.1],      right: [0, 0, 0, 0]}
-  - {name: align for 2nd lace 1,       stage: 2, left: [0, -0.1, 0.05, 0],   right: [-0.05, 0, -0.05, 0]}
-  - {name: align for 2nd lace 2,       stage: 2, left: [0, 0, 0.05, 0],      right: [0, -0.15, -0.1, 0.1]}
-  - {name: close right gripper,        stage: 2, left: [0, 0, 0, 0],         right: [0, 0, 0, -0.1]}
-  - {name: final pull 1,               stage: 2, left: [0, -0.1, -0.05, 0],  right: [0, 0.1, 0.1, 0]}
-  - {name: final pull 2,               stage: 2, left: [-0.1, -0.2, -0.1, 0], right: [0, 0.3, -0.05, 0]}
+- name: tilt up and align
+  stage: 1
+  left: [0.05, 0.0, 0.0, 0.0]
+  right: [-0.05, 0.0, 0.0, 0.0]
+- name: go towards the shoe
+  stage: 1
+  left: [0.0, 0.075, -0.04, 0.0]
+  right: [0.0, -0.075, -0.04, 0.0]
+- name: push into the lace
+  stage: 1
+  left: [-0.17, 0.0, 0.0, 0.0]
+  right: [0.17, 0.0, 0.0, 0.0]
+- name: lift the lace
+  stage: 1
+  left: [0.0, 0.0, 0.2, 0.0]
+  right: [0.0, 0.0, 0.2, 0.0]
+- name: lift both laces to 1.05 m
+  stage: 2
+  left: [1.3877787807814457e-17, -2.7755575615628914e-17, 0.39, 0.0]
+  right: [-1.3877787807814457e-17, 2.7755575615628914e-17, 0.39, 0.0]
+- name: to the circle round the shoe top
+  stage: 2
+  left: [0.12, 0.044999999999999984, 0.0, 0.0]
+  right: [-0.12, -0.044999999999999984, 0.0, 0.0]
+- name: turn round each other 1/8
+  stage: 2
+  left: [0.1202081528017131, 0.04979184719828693, 0.0, 0.0]
+  right: [-0.1202081528017131, -0.04979184719828693, 0.0, 0.0]
+- name: turn round each other 2/8
+  stage: 2
+  left: [0.049791847198286915, 0.12020815280171308, 0.0, 0.0]
+  right: [-0.049791847198286915, -0.12020815280171308, 0.0, 0.0]
+- name: turn round each other 3/8
+  stage: 2
+  left: [-0.049791847198286915, 0.12020815280171308, 0.0, 0.0]
+  right: [0.049791847198286915, -0.12020815280171308, 0.0, 0.0]
+- name: turn round each other 4/8
+  stage: 2
+  left: [-0.12020815280171308, 0.04979184719828693, 0.0, 0.0]
+  right: [0.12020815280171308, -0.04979184719828693, 0.0, 0.0]
+- name: turn round each other 5/8
+  stage: 2
+  left: [-0.1202081528017131, -0.049791847198286915, 0.0, 0.0]
+  right: [0.1202081528017131, 0.049791847198286915, 0.0, 0.0]
+- name: turn round each other 6/8
+  stage: 2
+  left: [-0.04979184719828693, -0.12020815280171307, 0.0, 0.0]
+  right: [0.04979184719828693, 0.12020815280171307, 0.0, 0.0]
+- name: turn round each other 7/8
+  stage: 2
+  left: [0.0497918471982869, -0.12020815280171311, 0.0, 0.0]
+  right: [-0.0497918471982869, 0.12020815280171311, 0.0, 0.0]
+- name: turn round each other 8/8
+  stage: 2
+  left: [0.12020815280171308, -0.04979184719828693, 0.0, 0.0]
+  right: [-0.12020815280171308, 0.04979184719828693, 0.0, 0.0]
+- name: pull apart, the twist down to the shoe
+  stage: 2
+  left: [2.7755575615628914e-17, -0.07999999999999999, -0.20000000000000007, 0.0]
+  right: [-2.7755575615628914e-17, 0.07999999999999999, -0.20000000000000007, 0.0]
