@@ -1,4 +1,5 @@
 """evaluate(): the same results from every executor, workers reused, and no result lost to a dead worker."""
+import json
 import os
 import sys
 from pathlib import Path
@@ -144,9 +145,16 @@ def test_ray_raises_a_worker_build_error_as_itself(closed):
         ray.shutdown()
 
 
-def test_stored_results_load_including_those_from_before_total_costs_were_kept():
+def test_stored_results_load_including_those_from_before_total_costs_were_kept(tmp_path):
     root = Path(__file__).resolve().parents[1] / "benchmarks" / "results"
-    old = Results.from_json(root / "table3_1" / "pybullet-open-loop-stage1-benchmark.json")
-    assert old.successes() == 50 and old.n == 100 and old.episodes[0].total_cost is None
-    new = Results.from_json(root / "full_tie_pybullet" / "pybullet-closed-loop-stageall-benchmark.json")
-    assert new.successes() == 15 and new.successes(1) == 100 and sum(new.failures_by_stage()["stage 2"].values()) == 54
+    stored = json.loads((root / "table3_1" / "pybullet-open-loop-stage1-benchmark.json").read_text())
+    for e in stored["episodes"]:        # as files written before these fields were kept
+        for key in ("total_cost", "step_costs", "max_grip_force", "max_joint_excess"):
+            e.pop(key)
+    (tmp_path / "old.json").write_text(json.dumps(stored))
+    old = Results.from_json(tmp_path / "old.json")
+    assert old.successes() == 51 and old.n == 100 and old.episodes[0].total_cost is None
+    assert old.summary()["max_grip_force_N"] is None
+    new = Results.from_json(root / "full_tie_mujoco" / "mujoco-closed-loop-stageall-benchmark.json")
+    assert new.successes() == 85 and new.successes(1) == 100 and sum(new.failures_by_stage()["stage 2"].values()) == 14
+    assert 0 < new.summary()["max_grip_force_N"] < 100

@@ -24,14 +24,6 @@ umsgpack = pytest.importorskip("umsgpack", reason="the replay extra (meshcat) is
 
 
 @pytest.fixture(scope="module")
-def stage1():
-    s = lacectl.make_system("mujoco")
-    traj = lacectl.run_demonstration(s, stage=1, frame_every=0.1)
-    s.close()
-    return traj
-
-
-@pytest.fixture(scope="module")
 def page(stage1, tmp_path_factory):
     return export_replay(stage1, tmp_path_factory.mktemp("replay") / "stage1.html")
 

@@ -13,15 +13,6 @@ from lacectl.run.rollout import Trajectory
 from lacectl.run.trajectory_file import VERSION
 
 
-@pytest.fixture(scope="module")
-def stage1():
-    """The MuJoCo stage-1 demonstration (about 0.2 s), with the poses between moves kept."""
-    s = lacectl.make_system("mujoco")
-    traj = lacectl.run_demonstration(s, stage=1, frame_every=0.1)
-    s.close()
-    return traj
-
-
 def _same_poses(a, b):
     assert len(a) == len(b)
     for p, q in zip(a, b):

@@ -33,6 +33,7 @@ nav:
   - Scene model and deviations: scene-model.md
   - Knots: knots.md
   - Results: results.md
+  - Model-free RL baselines: rl-baselines.md
   - Writing a backend: writing-a-backend.md
   - Architecture: architecture.md
   - Files from others: security.md

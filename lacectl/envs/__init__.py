@@ -1,4 +1,7 @@
-"""Gymnasium environments; importing this registers `lacectl/Shoe-v0` (extra `lacectl[gym]`)."""
-from lacectl.envs.shoe import ENV_ID, ShoeEnv
+"""Gymnasium environments; importing this registers `lacectl/Shoe-v0` (extra `lacectl[gym]`).
 
-__all__ = ["ENV_ID", "ShoeEnv"]
+`AgentPolicy` (lacectl.envs.agent) runs a trained agent through `evaluate()` like any other policy."""
+from lacectl.envs.agent import AgentPolicy
+from lacectl.envs.shoe import ACTION_MODES, ENV_ID, RESIDUAL_RANGE, ShoeEnv
+
+__all__ = ["ACTION_MODES", "AgentPolicy", "ENV_ID", "RESIDUAL_RANGE", "ShoeEnv"]
