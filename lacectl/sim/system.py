@@ -88,7 +88,7 @@ class SystemInfo:
 
 
 # the camera both backends' render() start from: the shoe, both laces and both grippers in view
-DEFAULT_CAMERA = {"target": [0.0, 0.0, 0.2], "distance": 1.45, "yaw": 60.0, "pitch": -15.0}
+DEFAULT_CAMERA = {"target": [0.0, 0.0, 0.25], "distance": 1.8, "yaw": 60.0, "pitch": -15.0}
 
 
 # 1/s: the mass-proportional damping the nominal laces settle to rest under, once at build; twice the
