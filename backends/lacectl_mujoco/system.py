@@ -295,7 +295,6 @@ class MuJoCoShoeSystem(ShoeSystem):
         d.mocap_quat[self._mocap[arm]] = _quat(R)
         d.qpos[self._lace_qpos[arm]] = (hanging_angles(R, len(la.link_lengths)) if rest is None
                                         else angles_towards(R, rest.directions, rest.bounds))
-        d.qvel[self._lace_dof[arm]] = 0.0
 
     def _lace_q(self, arm):
         return self.data.qpos[self._lace_qpos[arm]].copy()

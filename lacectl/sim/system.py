@@ -117,8 +117,9 @@ class ShoeSystem(abc.ABC):
 
     # --- the control flow, the same for every backend -----------------------------
     def reset(self, ic: InitialCondition | None = None) -> Observation:
-        """Back to the built world, apply initial condition `ic` (None: nominal), settle for
-        `scene.sim.settle_time` with the grippers holding their start, time back to 0."""
+        """Back to the built world, apply initial condition `ic` (None: nominal) to the laces' rest shape
+        (found once, on the first reset), settle for `scene.sim.settle_time` with the grippers holding their
+        start (damped, as the rest was found), time back to 0."""
         ic = InitialCondition.nominal() if ic is None else ic
         if not isinstance(ic, InitialCondition):
             raise TypeError(f"ic = {ic!r}: expected an InitialCondition or None")
