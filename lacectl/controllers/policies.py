@@ -192,12 +192,15 @@ class ClosedLoopPolicy(ParametricPolicy):
                      for a in range(2))
 
     @classmethod
-    def from_open_loop(cls, system, policy: OpenLoopPolicy, ic=None, p_step: float = 0.01) -> "ClosedLoopPolicy":
+    def from_open_loop(cls, system, policy: OpenLoopPolicy, ic=None, p_step: float = 0.01,
+                       points=None) -> "ClosedLoopPolicy":
         """Re-express an open-loop policy relative to the laces, as run from `ic`.
 
         Each arm tracks the lace point (of either lace) nearest its commanded
-        position at the start of each move, rounded to `p_step`; the offset makes
-        the closed-loop policy command exactly the open-loop targets from `ic`.
+        position at the start of each move, rounded to `p_step`, or, where
+        `points[t]` gives one, that move's ((lace, p) left, (lace, p) right); the
+        offset makes the closed-loop policy command exactly the open-loop
+        targets from `ic`.
         """
         obs = system.reset(ic)
         length = system.geometry.lace_length
@@ -207,9 +210,11 @@ class ClosedLoopPolicy(ParametricPolicy):
             goal = obs.targets[:, :3] + move.array[:, :3]
             arms, pair = [], []
             for a in range(2):
-                best = min(((np.linalg.norm(system.point_on_lace(lace, s).position - obs.targets[a, :3]), lace, s)
-                            for lace in LACE_NAMES for s in grid))
-                _, lace, s = best
+                if points is not None and points[t] is not None:
+                    lace, s = points[t][a]
+                else:
+                    _, lace, s = min(((np.linalg.norm(system.point_on_lace(lace, s).position - obs.targets[a, :3]),
+                                       lace, s) for lace in LACE_NAMES for s in grid))
                 off = goal[a] - system.point_on_lace(lace, s).position
                 arms.append([*off, move.array[a, 3], round(float(s), 6)])
                 pair.append(lace)

@@ -1,0 +1,69 @@
+"""What is particular to the Drake backend (the shared behaviour is in tests/conformance/)."""
+import numpy as np
+import pytest
+
+pytest.importorskip("pydrake", reason="the Drake backend needs the extra lacectl[drake]")
+
+import lacectl  # noqa: E402
+from lacectl import ConfigError, SceneConfig, load_condition_set  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def system():
+    s = lacectl.make_system("drake")
+    yield s
+    s.close()
+
+
+def test_the_plant_is_built_from_the_scene():
+    scene = SceneConfig()
+    scene.lace.link_lengths = tuple([0.05] * 30)
+    scene.sim.rest_settle_time, scene.sim.settle_time = 0.0, 0.0
+    scene.backend = {"drake": {"timestep": 0.0005, "penetration_allowance": 0.0001}}
+    with lacectl.make_system("drake", scene) as s:
+        plant = s.plant
+        assert plant.time_step() == 0.0005 and s.info.timestep == 0.0005
+        assert plant.get_discrete_contact_approximation().name == "kLagged"
+        # per lace: the anchor's locked floating joint (7 q) and two revolutes per later link;
+        # per gripper: a floating body (7 q) and two fingers
+        assert plant.num_positions() == 2 * (7 + 2 * 29) + 2 * (7 + 2)
+        assert all(j.is_locked(s.plant_context) for j in s._anchor_joints)
+        assert s.lace_links("left")[0].shape == (30, 3)
+        assert s.info.extras["penetration_allowance"] == 0.0001
+        limits = s._lace_joints[0][0]
+        assert limits.position_lower_limits()[0] == -1.0 and limits.position_upper_limits()[0] == 1.0
+
+
+def test_neighbouring_links_never_collide_but_others_do(system):
+    inspector = system.scene_graph.model_inspector()
+    left, right = system._lace_geoms
+    assert inspector.CollisionFiltered(left[3], left[4]) and inspector.CollisionFiltered(left[0], left[1])
+    assert not inspector.CollisionFiltered(left[3], left[5])
+    assert not inspector.CollisionFiltered(left[6], right[6])        # lace against lace
+    fingers = system._gripper_geoms[0]
+    assert inspector.CollisionFiltered(fingers[1], fingers[3])       # a gripper's two fingers
+    assert not inspector.CollisionFiltered(fingers[1], left[8])
+
+
+def test_a_lace_on_the_shoe_with_the_anchors_locked_runs(system):
+    """The shoe sits on a welded body, not the world body: Drake 1.51 crashes on a contact with world
+    geometry once a joint is locked. Condition 0 lays the left lace on the shoe within 7 s."""
+    system.reset(load_condition_set("benchmark")[0])
+    system.hold(0.2)
+    assert system.lace_defect() == ""
+    np.testing.assert_allclose(system.point_on_lace("left", 0.0).position,
+                               np.array([0, -0.06, 0.6]) + load_condition_set("benchmark")[0].offsets[0, :3], atol=1e-9)
+
+
+@pytest.mark.parametrize("settings, message", [
+    ({"solver": "x"}, "unknown setting 'solver'"),
+    ({"timestep": 0.02}, r"timestep = 0.02: must be in \(0, 0.01\]"),
+    ({"timestep": 0.003}, "whole number of timesteps"),
+    ({"discrete_contact_approximation": "pgs"}, "discrete_contact_approximation = 'pgs'"),
+    ({"penetration_allowance": -1}, "penetration_allowance = -1: expected a positive number"),
+    ({"sap_near_rigid_threshold": -0.5}, "sap_near_rigid_threshold = -0.5: expected a non-negative number"),
+    ("fast", "expected a mapping"),
+])
+def test_bad_engine_settings_are_named(settings, message):
+    with pytest.raises(ConfigError, match=message):
+        lacectl.make_system("drake", SceneConfig(backend={"drake": settings}))
