@@ -42,7 +42,7 @@ def run(settings: dict) -> dict:
 
 def main():
     if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})   # one core
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[-1]})   # one core (the last: sim_rate.py takes the first)
     out = {}
     for name, settings in ROWS.items():
         out[name] = row = run(settings)

@@ -1,11 +1,11 @@
 """Simulator speed on one core, every backend in the same run (thesis section 2.4 analog).
 
-Per backend: the real-time factor over stage 1 and over the full 12-move
-demonstration, the wall time of one stage-1 episode including reset, and, over
+Per backend: the real-time factor over stage 1 and over the full 15-move
+demonstration (and its 1 s hold), beside the thesis's Drake simulator at 0.33 to 0.46x, the wall time of one stage-1 episode including reset, and, over
 the full demonstration, contacts and simulator rate per 5 ms control update
 (thesis Fig. 2-3). Prints the figures and writes benchmarks/results/sim_rate.json,
 contacts_<backend>.csv (every 5th update), contacts.png and rate_vs_contacts.png.
-Usage: python benchmarks/sim_rate.py [--backend pybullet mujoco] [--episodes 5]
+Usage: python benchmarks/sim_rate.py [--backend drake mujoco pybullet] [--episodes 5]
 """
 import argparse
 import json
@@ -80,6 +80,11 @@ if {"pybullet", "mujoco"} <= set(B):
     ratio = B["mujoco"]["full_demo"]["real_time_factor"] / B["pybullet"]["full_demo"]["real_time_factor"]
     results["mujoco_over_pybullet_full_demo"] = ratio
     print(f"MuJoCo / PyBullet, full demo: {ratio:.1f}x (targets: MuJoCo >= 35x real time, >= 10x PyBullet)")
+THESIS = (0.33, 0.46)       # the thesis's Drake simulator, x real time
+results["thesis_real_time_factor"] = THESIS
+for b, r in B.items():
+    print(f"{b} over the thesis's simulator ({THESIS[0]} to {THESIS[1]}x): full demo "
+          f"{r['full_demo']['real_time_factor'] / THESIS[1]:.1f}x to {r['full_demo']['real_time_factor'] / THESIS[0]:.1f}x")
 
 out = Path(__file__).parent / "results"
 out.mkdir(exist_ok=True)

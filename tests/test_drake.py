@@ -67,3 +67,11 @@ def test_a_lace_on_the_shoe_with_the_anchors_locked_runs(system):
 def test_bad_engine_settings_are_named(settings, message):
     with pytest.raises(ConfigError, match=message):
         lacectl.make_system("drake", SceneConfig(backend={"drake": settings}))
+
+
+def test_an_explicit_pid_past_its_damping_limit_is_refused():
+    scene = SceneConfig()
+    scene.controller.kd_rot = 10.0
+    with pytest.raises(ConfigError, match=r"kd_rot = 10.0: Drake applies the gripper PID explicitly, and kd_rot \* "
+                                          r"backend.drake.timestep / 0.00133 kg m\^2 = 7.53 must stay below 2"):
+        lacectl.make_system("drake", scene)

@@ -36,7 +36,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.sensors import CameraInfo
 
 from lacectl.errors import ConfigError
-from lacectl.sim.gripper_control import SpatialPID, steps_per_update
+from lacectl.sim.gripper_control import SpatialPID, check_explicit_damping, steps_per_update
 from lacectl.sim.lace_geometry import angles_towards, hanging_angles
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo
 
@@ -105,6 +105,12 @@ class DrakeShoeSystem(ShoeSystem):
         self.dt = float(self.engine["timestep"])
         self._per_update = steps_per_update(scene.controller, self.dt, "scene.backend.drake.timestep")
         self._build()
+        pc, bodies = self.plant_context, [self._grippers[0], *self._fingers[0]]
+        mass = sum(b.CalcSpatialInertiaInBodyFrame(pc).get_mass() for b in bodies)
+        # the fingers' frames sit on the body's origin (a few mm along x), unrotated: their moments add
+        inertia = sum(b.CalcSpatialInertiaInBodyFrame(pc).CalcRotationalInertia().CopyToFullMatrix3() for b in bodies)
+        check_explicit_damping(scene.controller, self.dt, mass, float(np.diag(inertia).min()), "Drake",
+                               "backend.drake.timestep")
         self._failure = ""
         self._time = 0.0
         self.reset()

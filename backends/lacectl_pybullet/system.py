@@ -34,7 +34,7 @@ with _silenced(2):        # 'pybullet build time: ...', once per process (every 
 from pybullet_utils.bullet_client import BulletClient  # noqa: E402
 
 from lacectl.errors import ConfigError  # noqa: E402
-from lacectl.sim.gripper_control import SpatialPID, steps_per_update  # noqa: E402
+from lacectl.sim.gripper_control import SpatialPID, check_explicit_damping, steps_per_update  # noqa: E402
 from lacectl.sim.lace_geometry import angles_towards, hanging_angles  # noqa: E402
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo  # noqa: E402
 
@@ -163,22 +163,10 @@ class PyBulletShoeSystem(ShoeSystem):
         self._bodies = {"grippers": [gr.body for gr in self.grippers], "laces": self.laces}
 
     def _check_explicit_damping(self):
-        """The PID's force is applied explicitly, so its damping must keep kd dt / inertia below 2, or
-        every step overshoots the last (the gripper body's smallest moment, about its x axis, sets the
-        rotational limit: kd_rot 1 is 1.45 at 1 ms and 3.6 at 2.5 ms). The full condition for the
-        explicit PD is kp dt^2 / I + 2 kd dt / I < 4; with these gains the damping dominates it, and
-        a stiffness past it is left to diverge and be reported."""
-        c, cfg, body = self.client, self.scene.controller, self.grippers[0].body
+        c, body = self.client, self.grippers[0].body
         infos = [c.getDynamicsInfo(body, j) for j in (-1, 0, 1)]
-        mass = sum(i[0] for i in infos)
-        inertia = min(sum(i[2][k] for i in infos) for k in range(3))
-        for name, kd, m, unit in (("kd", cfg.kd, mass, "kg"), ("kd_rot", cfg.kd_rot, inertia, "kg m^2")):
-            if kd * self.dt / m >= 2:
-                steps = math.floor(cfg.update_period * kd / (2 * m)) + 1      # per update, the fewest stable
-                raise ConfigError(f"scene.controller.{name} = {kd}: PyBullet applies the gripper PID explicitly, "
-                                  f"and {name} * sim.timestep / {m:.3g} {unit} = {kd * self.dt / m:.3g} must stay "
-                                  f"below 2; lower {name} or sim.timestep (at most {cfg.update_period / steps:.3g} s, "
-                                  f"{steps} steps a control update)")
+        check_explicit_damping(self.scene.controller, self.dt, sum(i[0] for i in infos),
+                               min(sum(i[2][k] for i in infos) for k in range(3)), "PyBullet", "sim.timestep")
 
     def _build_lace(self, side, color):
         c, la = self.client, self.scene.lace
@@ -252,10 +240,11 @@ class PyBulletShoeSystem(ShoeSystem):
         return np.array([s[0] for s in self.client.getJointStates(self.laces[arm], self._lace_joints)])
 
     def _scale_lace_velocities(self, factor):
-        c = self.client
-        for body in self.laces:
-            for j, (q, qdot, *_) in zip(self._lace_joints, c.getJointStates(body, self._lace_joints)):
-                c.resetJointState(body, j, q, factor * qdot)
+        c, joints = self.client, self._lace_joints
+        for body in self.laces:       # one call per lace: it runs every update of every settle
+            states = c.getJointStates(body, joints)
+            c.resetJointStatesMultiDof(body, joints, targetValues=[[s[0]] for s in states],
+                                       targetVelocities=[[factor * s[1]] for s in states])
 
     def _place_grippers(self):
         c = self.client

@@ -22,6 +22,21 @@ def steps_per_update(cfg, dt: float, field: str) -> int:
     return int(round(ratio))
 
 
+def check_explicit_damping(cfg, dt: float, mass: float, inertia: float, backend: str, field: str) -> None:
+    """A ConfigError unless the spatial PID, applied explicitly every step (PyBullet, Drake), keeps its damping
+    stable: kd dt / mass and kd_rot dt / inertia below 2, or every step overshoots the last. `inertia` is the
+    gripper's smallest moment (about its x axis: kd_rot 1 is 1.45 at 1 ms and 3.6 at 2.5 ms). The full condition
+    for the explicit PD is kp dt^2 / I + 2 kd dt / I < 4; with these gains the damping dominates it, and a
+    stiffness past it is left to diverge and be reported. `field` names the timestep's setting."""
+    for name, kd, m, unit in (("kd", cfg.kd, mass, "kg"), ("kd_rot", cfg.kd_rot, inertia, "kg m^2")):
+        if kd * dt / m >= 2:
+            steps = math.floor(cfg.update_period * kd / (2 * m)) + 1      # per update, the fewest stable
+            raise ConfigError(f"scene.controller.{name} = {kd}: {backend} applies the gripper PID explicitly, "
+                              f"and {name} * {field} / {m:.3g} {unit} = {kd * dt / m:.3g} must stay "
+                              f"below 2; lower {name} or {field} (at most {cfg.update_period / steps:.3g} s, "
+                              f"{steps} steps a control update)")
+
+
 class SetpointGenerator:
     """Intermediate target for one gripper: position (3) and width, rate limited."""
 

@@ -87,8 +87,8 @@ class SystemInfo:
     extras: dict = field(default_factory=dict)
 
 
-# the camera both backends' render() start from: the shoe, both laces and both grippers in view
-DEFAULT_CAMERA = {"target": [0.0, 0.0, 0.25], "distance": 1.8, "yaw": 60.0, "pitch": -15.0}
+# the camera every backend's render() starts from: the shoe, the hanging laces and the grippers up at 1.05 m in view
+DEFAULT_CAMERA = {"target": [0.0, 0.0, 0.3], "distance": 2.0, "yaw": 60.0, "pitch": -15.0}
 
 
 # 1/s: the mass-proportional damping the nominal laces settle to rest under, once at build; twice the
