@@ -42,9 +42,9 @@ def test_demo_renders_frames_and_gif(tmp_path, capsys):
 
 
 def test_bad_arguments_are_clear_errors(capsys):
-    assert main(["demo", "--backend", "drake"]) == 2
+    assert main(["demo", "--backend", "gazebo"]) == 2
     err = capsys.readouterr().err
-    assert "unknown backend 'drake'" in err and "pybullet" in err
+    assert "unknown backend 'gazebo'" in err and "pybullet" in err
     assert main(["demo", "--condition", "100"]) == 2
     assert "conditions 0 to 99" in capsys.readouterr().err
 

@@ -72,5 +72,5 @@ def test_demonstration_data():
 
 def test_unknown_backend_lists_installed():
     with pytest.raises(ValueError) as e:
-        lacectl.make_system("drake")
-    assert "unknown backend 'drake'" in str(e.value) and "pybullet" in str(e.value)
+        lacectl.make_system("gazebo")
+    assert "unknown backend 'gazebo'" in str(e.value) and "pybullet" in str(e.value)
