@@ -38,6 +38,7 @@ from pydrake.systems.sensors import CameraInfo
 from lacectl.errors import ConfigError
 from lacectl.sim.gripper_control import SpatialPID, check_explicit_damping, steps_per_update
 from lacectl.sim.lace_geometry import angles_towards, hanging_angles
+from lacectl.sim.scene import engine_settings_from
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo
 
 NAMES = ("left", "right")
@@ -57,13 +58,7 @@ APPROXIMATIONS = ("sap", "tamsi", "similar", "lagged")
 
 
 def engine_settings(scene) -> dict:
-    extras = scene.backend.get("drake", {}) or {}
-    if not isinstance(extras, dict):
-        raise ConfigError(f"scene.backend.drake = {extras!r}: expected a mapping")
-    unknown = sorted(set(extras) - set(ENGINE_DEFAULTS))
-    if unknown:
-        raise ConfigError(f"scene.backend.drake: unknown setting {unknown[0]!r}; known: {sorted(ENGINE_DEFAULTS)}")
-    out = {**ENGINE_DEFAULTS, **extras}
+    out = engine_settings_from(scene, "drake", ENGINE_DEFAULTS)
     if out["timestep"] is None:
         out["timestep"] = scene.sim.timestep
     for key in ("timestep", "penetration_allowance", "stiction_tolerance", "sap_near_rigid_threshold", "finger_kp",

@@ -24,6 +24,7 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from lacectl.errors import ConfigError  # noqa: E402
+from lacectl.sim.scene import engine_settings_from  # noqa: E402
 from lacectl.sim.gripper_control import steps_per_update  # noqa: E402
 from lacectl.sim.lace_geometry import angles_towards, hanging_angles  # noqa: E402
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo  # noqa: E402
@@ -53,14 +54,9 @@ WARNINGS = {mujoco.mjtWarning.mjWARN_BADQACC: "bad acceleration (unstable)",
 
 
 def engine_settings(scene) -> dict:
-    extras = scene.backend.get("mujoco", {}) or {}
-    if not isinstance(extras, dict):
-        raise ConfigError(f"scene.backend.mujoco = {extras!r}: expected a mapping")
-    unknown = sorted(set(extras) - set(ENGINE_DEFAULTS))
-    if unknown:
-        raise ConfigError(f"scene.backend.mujoco: unknown setting {unknown[0]!r}; known: {sorted(ENGINE_DEFAULTS)}")
-    for key, value in extras.items():      # each setting has its default's type (and length)
-        default, number = ENGINE_DEFAULTS[key], (int, float)
+    out = engine_settings_from(scene, "mujoco", ENGINE_DEFAULTS)
+    for key in scene.backend.get("mujoco") or {}:      # each setting given has its default's type (and length)
+        value, default, number = out[key], ENGINE_DEFAULTS[key], (int, float)
         if isinstance(default, list):
             ok = (isinstance(value, (list, tuple)) and len(value) == len(default)
                   and all(isinstance(v, number) and not isinstance(v, bool) for v in value))
@@ -72,7 +68,6 @@ def engine_settings(scene) -> dict:
             raise ConfigError(f"scene.backend.mujoco.{key} = {value!r}: expected "
                               f"{'a list of ' + str(len(default)) + ' numbers' if isinstance(default, list) else type(default).__name__}"
                               f", like the default {default!r}")
-    out = {**ENGINE_DEFAULTS, **extras}
     if out["timestep"] is None:
         out["timestep"] = scene.sim.timestep
     if not (isinstance(out["timestep"], (int, float)) and 0 < out["timestep"] <= 0.01):

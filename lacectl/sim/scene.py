@@ -222,6 +222,18 @@ def _check(name: str, value, meta: dict, kind):
         raise ConfigError(f"{name} = {value!r}: must be <= {hi}")
 
 
+def engine_settings_from(scene: "SceneConfig", backend: str, defaults: dict) -> dict:
+    """`defaults` updated by the scene's `backend: {<backend>: {...}}` mapping; a ConfigError for a section that
+    is not a mapping or names an unknown setting (each backend then checks its values)."""
+    extras = scene.backend.get(backend, {}) or {}
+    if not isinstance(extras, dict):
+        raise ConfigError(f"scene.backend.{backend} = {extras!r}: expected a mapping")
+    unknown = sorted(set(extras) - set(defaults))
+    if unknown:
+        raise ConfigError(f"scene.backend.{backend}: unknown setting {unknown[0]!r}; known: {sorted(defaults)}")
+    return {**defaults, **extras}
+
+
 def validate(scene: SceneConfig) -> None:
     """Raise ConfigError naming the first field whose value is invalid."""
     for section in dataclasses.fields(scene):
