@@ -211,8 +211,12 @@ class DrakeShoeSystem(ShoeSystem):
                 manager.Apply(CollisionFilterDeclaration().ExcludeWithin(GeometrySet([a, b])))
         for geoms in self._gripper_geoms:
             manager.Apply(CollisionFilterDeclaration().ExcludeWithin(GeometrySet(geoms[1:])))
-        sg.AddRenderer("vtk", MakeRenderEngineVtk(RenderEngineVtkParams(backend="EGL",
-                                                                        default_clear_color=[1.0, 1.0, 1.0])))
+        try:        # offscreen through EGL; a machine without it still simulates, and render() says why not
+            sg.AddRenderer("vtk", MakeRenderEngineVtk(RenderEngineVtkParams(backend="EGL",
+                                                                            default_clear_color=[1.0, 1.0, 1.0])))
+            self._render_error = ""
+        except RuntimeError as exc:
+            self._render_error = str(exc).splitlines()[0]
         self.diagram = builder.Build()
         self.simulator = Simulator(self.diagram)
         self.context = self.simulator.get_mutable_context()
@@ -430,7 +434,12 @@ class DrakeShoeSystem(ShoeSystem):
         core = RenderCameraCore("vtk", CameraInfo(width, height, math.radians(50.0)), ClippingRange(0.05, 10.0),
                                 RigidTransform())
         query = self.scene_graph.get_query_output_port().Eval(self.sg_context)
-        image = query.RenderColorImage(ColorRenderCamera(core, False), self.scene_graph.world_frame_id(), X_WC)
+        try:
+            if self._render_error:
+                raise RuntimeError(self._render_error)
+            image = query.RenderColorImage(ColorRenderCamera(core, False), self.scene_graph.world_frame_id(), X_WC)
+        except RuntimeError as exc:
+            raise RuntimeError(f"Drake cannot render offscreen (VTK on EGL): {str(exc).splitlines()[0]}") from exc
         return np.array(image.data[:, :, :3], dtype=np.uint8)
 
 
