@@ -5,7 +5,7 @@ import pytest
 pytest.importorskip("pydrake", reason="the Drake backend needs the extra lacectl[drake]")
 
 import lacectl  # noqa: E402
-from lacectl import ConfigError, SceneConfig, load_condition_set  # noqa: E402
+from lacectl import ConfigError, SceneConfig  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -45,14 +45,19 @@ def test_neighbouring_links_never_collide_but_others_do(system):
     assert not inspector.CollisionFiltered(fingers[1], left[8])
 
 
-def test_a_lace_on_the_shoe_with_the_anchors_locked_runs(system):
-    """The shoe sits on a welded body, not the world body: Drake 1.51 crashes on a contact with world
-    geometry once a joint is locked. Condition 0 lays the left lace on the shoe within 7 s."""
-    system.reset(load_condition_set("benchmark")[0])
-    system.hold(0.2)
-    assert system.lace_defect() == ""
-    np.testing.assert_allclose(system.point_on_lace("left", 0.0).position,
-                               np.array([0, -0.06, 0.6]) + load_condition_set("benchmark")[0].offsets[0, :3], atol=1e-9)
+def test_laces_touching_the_shoe_with_the_anchors_locked_run():
+    """The shoe sits on a welded body, not the world body: Drake 1.51 crashes (SIGSEGV) on a contact with world
+    geometry once a joint is locked. A 0.14 m shoe has both hanging laces lying against it from the start."""
+    scene = SceneConfig.from_dict({"shoe": {"radius": 0.14}, "sim": {"rest_settle_time": 0.0, "settle_time": 0.0}})
+    with lacectl.make_system("drake", scene) as s:
+        inspector = s.scene_graph.model_inspector()
+        query = s.scene_graph.get_query_output_port().Eval(s.sg_context)
+        touching = {inspector.GetName(p.id_A) for p in query.ComputePointPairPenetration()}
+        assert touching == {"shoe"}
+        assert not s.hold(0.2).diverged
+        assert s.contacts() > 0 and not s.gripper_lace_contacts().any()      # lace on shoe, nothing else
+        assert s.lace_defect() == "" and 0 < s.penetration() < s.scene.lace.radius
+        np.testing.assert_allclose(s.point_on_lace("left", 0.0).position, [0, -0.06, 0.6], atol=1e-12)
 
 
 @pytest.mark.parametrize("settings, message", [
