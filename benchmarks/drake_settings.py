@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import os
 import time
+from importlib.metadata import version
 from pathlib import Path
 
 import lacectl
@@ -51,13 +52,8 @@ def main():
               f"{row['sim_s']:.1f} s simulated in {row['wall_s']:.1f} s ({row['real_time_factor']:.2f}x real time)"),
               flush=True)
     path = Path(__file__).parent / "results" / "drake_settings.json"
-    path.write_text(json.dumps({"drake": _version(), "rows": out}, indent=1) + "\n")
+    path.write_text(json.dumps({"drake": version("drake"), "rows": out}, indent=1) + "\n")
     print(f"wrote {path}")
-
-
-def _version() -> str:
-    from importlib.metadata import version
-    return version("drake")
 
 
 if __name__ == "__main__":

@@ -46,8 +46,8 @@ LACE_RGBA = ((0.85, 0.2, 0.15, 1.0), (0.15, 0.35, 0.85, 1.0))
 GRIPPER_RGBA = ((0.9, 0.75, 0.2, 1.0), (0.2, 0.75, 0.4, 1.0))
 # Engine settings unless the scene's `backend: {drake: {...}}` overrides them (docs/scene-model.md).
 ENGINE_DEFAULTS = {
-    "timestep": None,            # s; None: the scene's sim.timestep (1 ms: SAP diverges at 2 ms)
-    "discrete_contact_approximation": "lagged",  # the SAP solver; "sap" glides (below), "tamsi" is the thesis's era
+    "timestep": None,            # s; None: the scene's sim.timestep (1 ms; 2.5 ms diverges in the lift)
+    "discrete_contact_approximation": "lagged",  # the SAP solver; "sap" glides (module docstring), "tamsi" is the thesis's era
     "penetration_allowance": 0.001,             # m: sets the point-contact stiffness (the original's config)
     "stiction_tolerance": 0.001,                # m/s (thesis Table 2.1)
     "sap_near_rigid_threshold": 1.0,            # SAP's regularization of near-rigid contacts (Drake's default)
