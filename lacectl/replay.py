@@ -16,8 +16,6 @@ written here without starting meshcat's ZeroMQ server.
 from __future__ import annotations
 
 import base64
-import html
-import json
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +24,7 @@ from lacectl.errors import ConfigError, MissingExtraError
 from lacectl.sim.scene import SceneConfig
 from lacectl.sim.system import DEFAULT_CAMERA
 from lacectl.task.task import STAGES
+from lacectl.text import html_text, script_json
 
 # colours (0xRRGGBB): the laces' are the ones a screenshot test looks for
 LACE_COLORS = {"left": 0xD62728, "right": 0x2CA02C}
@@ -195,8 +194,10 @@ def export_replay(traj, path, *, title: str | None = None, progress=None) -> Pat
     blobs = [base64.b64encode(umsgpack.packb(c.lower())).decode("ascii") for c in cmds]
     timeline = replay_timeline(traj)
     eye = _camera_position(distance)
-    page = _PAGE.format(title=html.escape(title or _title(timeline)), viewer=_viewer_js(),
-                        commands=json.dumps(blobs), timeline=json.dumps(timeline), camera=json.dumps(eye))
+    # every string from the file is data: HTML-escaped in the <title>, \u-escaped JSON in the <script>
+    # (docs/security.md); the overlay escapes it again as it writes it into its HTML
+    page = _PAGE.format(title=html_text(title or _title(timeline)), viewer=_viewer_js(),
+                        commands=script_json(blobs), timeline=script_json(timeline), camera=script_json(eye))
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(page, encoding="utf-8")
@@ -254,7 +255,8 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 var lacectlTimeline = {timeline};
 (function () {{
   var R = lacectlTimeline, overlay = document.getElementById("lacectl-overlay"), a = viewer.animator;
-  function esc(t) {{ return String(t).replace(/[&<>]/g, function (c) {{ return {{"&": "&amp;", "<": "&lt;", ">": "&gt;"}}[c]; }}); }}
+  var ENTITIES = {{"&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;"}};
+  function esc(t) {{ return String(t).replace(/[&<>"']/g, function (c) {{ return ENTITIES[c]; }}); }}
   function sample(t) {{
     var lo = 0, hi = R.times.length - 1;
     while (lo < hi) {{ var mid = (lo + hi + 1) >> 1; if (R.times[mid] <= t + 1e-9) lo = mid; else hi = mid - 1; }}

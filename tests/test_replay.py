@@ -1,6 +1,7 @@
 """The 3-D replay: one self-contained HTML file in meshcat's viewer, checked as data and in a real headless
 Chromium (Debian's package; .ci/run installs it), driven over the DevTools protocol on a pipe (stdlib only)."""
 import base64
+import html as html_text
 import io
 import json
 import os
@@ -33,11 +34,16 @@ def _commands(html: str) -> list:
     return [umsgpack.unpackb(base64.b64decode(b)) for b in blobs]
 
 
-def test_the_page_is_self_contained(page):
-    html = page.read_text()
+def _bundle() -> str:
+    """meshcat's three.js viewer, as the page embeds it."""
     import meshcat
     from pathlib import Path
-    bundle = (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text()
+    return (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text()
+
+
+def test_the_page_is_self_contained(page):
+    html = page.read_text()
+    bundle = _bundle()
     assert bundle[:2000] in html                       # meshcat's three.js viewer, embedded
     assert not re.search(r"<(script|link|img)[^>]+(src|href)=", html)   # nothing loaded from elsewhere
     assert "fetch(" not in html.replace(bundle, "")
@@ -80,6 +86,41 @@ def test_no_poses_is_a_clear_error(stage1, tmp_path):
     bare = Trajectory(**{**stage1.__dict__, "links": [], "frames": []})
     with pytest.raises(ConfigError, match="no lace poses to replay"):
         export_replay(bare, tmp_path / "x.html")
+
+
+# --- strings from a file are data -----------------------------------------------------------------------
+# script in every way a string can end a <script>, open a tag, or break a JavaScript string literal
+HOSTILE = ["</script><script>document.title='pwned';window.PWNED=1</script>", "<img src=x onerror=window.PWNED=1>",
+           "a\u2028b\u2029c", "<!--<script>", "</SCRIPT >", "line\nbreak", "&lt;b&gt; &amp; \"'\\ {0}"]
+
+
+def _hostile(field: str) -> str:
+    return f"{field}: " + " ".join(HOSTILE)
+
+
+@pytest.fixture(scope="module")
+def hostile(stage1, tmp_path_factory):
+    """The stage-1 episode with script in every string the page shows, saved and read back: a file from anyone."""
+    n = len(stage1.move_names)
+    traj = Trajectory(**{**stage1.__dict__, "success": {1: False},
+                         "move_names": [_hostile(f"move {i}") for i in range(n)],
+                         "failures": ["stage 1: " + _hostile("why"), _hostile("failure")],
+                         "meta": {**stage1.meta, "backend": _hostile("backend"), "condition": _hostile("condition")}})
+    return Trajectory.load(traj.save(tmp_path_factory.mktemp("hostile") / "hostile.npz"))
+
+
+def test_strings_from_the_file_stay_data_in_the_page(hostile, tmp_path):
+    """Checked on the page's text, so it holds on a machine without a browser too."""
+    page = export_replay(hostile, tmp_path / "h.html", title=_hostile("title")).read_text(encoding="utf-8")
+    ours = page.replace(_bundle(), "")
+    assert ours.lower().count("</script") == 2 and ours.lower().count("<script") == 2   # the page's own, no more
+    assert "<img" not in ours and "<!--" not in ours                                   # no tag, no comment
+    scripts = ours.split("</title>", 1)[1]
+    assert "\u2028" not in scripts and "\u2029" not in scripts      # nor a line separator that ends a JS string
+    assert f"<title>{html_text.escape(_hostile('title'))}</title>" in ours
+    embedded = json.loads(re.search(r"var lacectlTimeline = (.*?);\n", ours).group(1))
+    assert embedded == json.loads(json.dumps(replay_timeline(hostile)))               # every string, as it was
+    assert embedded["backend"] == _hostile("backend") and embedded["move_names"][2] == _hostile("move 2")
 
 
 def test_the_command_writes_the_page_and_refuses_a_bad_file(stage1, tmp_path, capsys):
@@ -211,3 +252,35 @@ def test_it_plays_to_the_end_in_a_real_browser(page, tmp_path):
         top0, top1 = np.argwhere(m0)[:, 0].min(), np.argwhere(m1)[:, 0].min()
         assert overlap < 0.8, f"the {arm} lace did not move between t = 0 and the end (overlap {overlap:.2f})"
         assert top1 < top0 - 20, f"the {arm} lace was not lifted on screen (top row {top0} -> {top1})"
+
+
+# elements or handlers a file could add: any img/iframe/object/embed, scripts beyond the page's two, an on*
+# attribute anywhere, and in the overlay any element but the <b>, <span> and <br> it draws itself
+INJECTED = """[...document.querySelectorAll('img, iframe, object, embed'), ...[...document.scripts].slice(2)]
+  .map(e => e.outerHTML.slice(0, 60))
+  .concat([...document.querySelectorAll('*')].filter(e => [...e.attributes].some(a => a.name.startsWith('on')))
+          .map(e => e.tagName + ' with a handler'))
+  .concat([...document.getElementById('lacectl-overlay').querySelectorAll('*')]
+          .filter(e => !['B', 'SPAN', 'BR'].includes(e.tagName)).map(e => e.tagName + ' in the overlay'))"""
+
+
+@pytest.mark.skipif(BROWSER is None, reason="no Chromium on this machine (apt-get install chromium)")
+def test_a_file_with_script_in_every_string_runs_nothing_in_a_real_browser(hostile, tmp_path):
+    page = export_replay(hostile, tmp_path / "hostile.html")
+    title = f"lacectl replay: {_hostile('backend')}, {_hostile('condition')}, failed"
+    browser = Chromium(tmp_path / "profile")
+    shown = {}
+    try:
+        for t in ("0", "1000"):           # the first move under way; the end, with every failure shown
+            browser.open(page.as_uri() + f"#t={t}")
+            assert browser.js("typeof window.PWNED") == "undefined"
+            assert browser.js("document.title") == re.sub(r"[ \t\n\f\r]+", " ", title).strip()
+            assert browser.js(INJECTED) == []
+            assert browser.js("document.body.dataset.replay") == "held"     # the page's own script ran to its end
+            shown[t] = browser.js("document.getElementById('lacectl-overlay').textContent")
+    finally:
+        browser.close()
+    for field in ("backend", "condition", "move 0"):         # the text shows, literally
+        assert _hostile(field) in shown["0"], field
+    for field in ("why", "failure"):
+        assert _hostile(field) in shown["1000"], field
