@@ -18,6 +18,7 @@ from lacectl.task.task import STAGES, Task
 from lacectl.run.executors import make_executor
 from lacectl.run.rollout import rollout
 from lacectl.errors import ConfigError, LacectlError
+from lacectl.text import md_cell, md_text
 from lacectl.sim.scene import SceneConfig
 
 
@@ -346,8 +347,9 @@ def cmd_plot(args) -> int:
 
 
 def _table(rows, args, backend) -> str:
-    head = (f"Successes out of N (thesis Table 3.1 analog): backend {backend}, stage {args.stage}, "
-            f"conditions {args.conditions}\n\n")
+    """The benchmark's Markdown table; names and failure texts (from files) escaped as literal text."""
+    head = (f"Successes out of N (thesis Table 3.1 analog): backend {md_text(backend)}, "
+            f"stage {md_text(args.stage)}, conditions {md_text(args.conditions)}\n\n")
     stages = sorted({s for res, _ in rows for e in res.episodes for s in e.success})
     per_stage = len(stages) > 1
     lines = ["| Parameterization | Policy | Successes |" + "".join(f" Stage {s} |" for s in stages if per_stage)
@@ -357,15 +359,16 @@ def _table(rows, args, backend) -> str:
         s = res.summary()
         fail = next(iter(s["failures"].items()), None)
         cost = "-" if s["mean_final_cost"] is None else f"{s['mean_final_cost']:.3g}"
-        lines.append(f"| {res.kind} | {res.policy} | {res.successes()} / {res.n} |"
+        lines.append(f"| {md_cell(res.kind)} | {md_cell(res.policy)} | {res.successes()} / {res.n} |"
                      + "".join(f" {res.successes(st)} |" for st in stages if per_stage)
                      + f" {'-' if thesis is None else f'{thesis} / 100'} | {cost} | {_peaks(s)} | {s['episodes_per_s']:.2f} | "
-                     f"{'-' if fail is None else _cell(f'{fail[0]} ({fail[1]})')} |")
+                     f"{'-' if fail is None else md_cell(f'{fail[0]} ({fail[1]})')} |")
     if per_stage:      # where each policy's episodes failed, grouped by stage
         for res, _ in rows:
-            lines.append(f"\n{res.policy}, failures by where they happened (an episode can fail in several places):")
+            lines.append(f"\n{md_text(res.policy)}, failures by where they happened (an episode can fail in several "
+                         "places):")
             for where, reasons in res.failures_by_stage().items():
-                lines += [f"- {where}: {why} ({n})" for why, n in reasons.items()]
+                lines += [f"- {md_text(where)}: {md_text(why)} ({n})" for why, n in reasons.items()]
     return head + "\n".join(lines)
 
 
@@ -373,11 +376,6 @@ def _peaks(summary) -> str:
     """The largest gripper-lace normal force and joint-limit excess over every episode, or '-' (not measured)."""
     f, x = summary.get("max_grip_force_N"), summary.get("max_joint_excess_rad")
     return "-" if f is None else f"{f:.0f} N, {x:.3f} rad"
-
-
-def _cell(text: str) -> str:
-    """Text safe inside a Markdown table cell (a reason may hold a '|', as in |Lk|)."""
-    return text.replace("|", "\\|")
 
 
 def _fmt(a):

@@ -1,8 +1,13 @@
 """Figures, written as PNG files: n-step errors (thesis Fig. 5-2), cost trajectories (Figs. 5-3/5-4), predicted
-against true cost (Fig. 5-5), and two benchmark results compared (`plot_compare`)."""
+against true cost (Fig. 5-5), and two benchmark results compared (`plot_compare`).
+
+Labels and titles name files and policies (a model's file name, a demonstration's name): they go through
+lacectl.text.plot_text, so a '$' in one shows as written instead of starting mathtext."""
 from __future__ import annotations
 
 from pathlib import Path
+
+from lacectl.text import plot_text as _t
 
 
 def pyplot():
@@ -26,15 +31,15 @@ def plot_nstep(errors: dict, path, title: str = "") -> Path:
     plt = pyplot()
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
     for label, e in errors.items():
-        a.plot(e["n"], e["cost"], marker="o", label=label)
-        b.plot(e["n"], e["latent"], marker="o", label=label)
+        a.plot(e["n"], e["cost"], marker="o", label=_t(label))
+        b.plot(e["n"], e["latent"], marker="o", label=_t(label))
     for ax, what in ((a, "cost error (eq. 5.10)"), (b, "latent error (eq. 5.11)")):
         ax.set_xlabel("n (moves predicted from sigma(y_1))")
         ax.set_ylabel(f"n-step {what}")
         ax.set_yscale("log")
         ax.grid(alpha=0.3)
         ax.legend()
-    a.set_title(title or "n-step errors on the test episodes")
+    a.set_title(_t(title) or "n-step errors on the test episodes")
     b.set_title("each model in its own latent space")
     return save(fig, path)
 
@@ -50,14 +55,14 @@ def plot_cost_trajectories(results: dict, path, title: str = "") -> Path:
                         alpha=0.35, lw=1)
         ax.set_yscale("log")
         ax.set_xlabel("move t")
-        ax.set_title(f"{label}: {res.successes()}/{res.n} succeed")
+        ax.set_title(_t(f"{label}: {res.successes()}/{res.n} succeed"))
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("demonstration cost c_t (eq. 5.1)")
     axes[0][0].plot([], [], color="tab:green", label="success")
     axes[0][0].plot([], [], color="tab:red", label="failure")
     axes[0][0].legend()
     if title:
-        fig.suptitle(title)
+        fig.suptitle(_t(title))
     return save(fig, path)
 
 
@@ -76,7 +81,7 @@ def plot_predicted_vs_true(d: dict, path, title: str = "") -> Path:
     ax.plot([lo, hi], [lo, hi], "k--", lw=1, label="predicted = true")
     ax.set_xlabel("true summed cost over the moves (simulator)")
     ax.set_ylabel("AIS-predicted summed cost from t = 0")
-    ax.set_title(title or "predicted against true cost")
+    ax.set_title(_t(title) or "predicted against true cost")
     ax.legend(fontsize=8)
     return save(fig, path)
 
@@ -129,7 +134,7 @@ def plot_compare(a, b, path, labels=None, title: str = "") -> Path:
     names = {"both": "both succeed", "only A": "only A succeeds", "only B": "only B succeeds", "neither": "neither"}
     g.legend(handles=[Patch(color=OUTCOME_COLORS[k], label=f"{names[k]} ({counts[k]})") for k in kinds],
              loc="upper center", bbox_to_anchor=(0.5, -0.02), ncol=2, fontsize=8, frameon=False)
-    g.set_title(f"per condition ({a.conditions}, {n}; cell = condition index)")
+    g.set_title(_t(f"per condition ({a.conditions}, {n}; cell = condition index)"))
     # success per stage and overall
     stages = sorted({st for r in (a, b) for e in r.episodes for st in e.success})
     groups = [f"stage {st}" for st in stages] + (["all stages"] if len(stages) != 1 else [])
@@ -168,8 +173,8 @@ def plot_compare(a, b, path, labels=None, title: str = "") -> Path:
         c.set_xticks([])
         c.set_yticks([])
         c.set_title("final cost per condition")
-    c.set_xlabel(f"A = {la}: final demonstration cost")
-    c.set_ylabel(f"B = {lb}: final demonstration cost")
-    fig.suptitle(title or f"A = {la} ({a.successes()}/{n}) against B = {lb} ({b.successes()}/{n}), backend "
-                 f"{a.backend}" + ("" if a.backend == b.backend else f" / {b.backend}") + f", stage {a.stage}")
+    c.set_xlabel(_t(f"A = {la}: final demonstration cost"))
+    c.set_ylabel(_t(f"B = {lb}: final demonstration cost"))
+    fig.suptitle(_t(title or f"A = {la} ({a.successes()}/{n}) against B = {lb} ({b.successes()}/{n}), backend "
+                    f"{a.backend}" + ("" if a.backend == b.backend else f" / {b.backend}") + f", stage {a.stage}"))
     return save(fig, path)

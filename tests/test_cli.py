@@ -111,5 +111,5 @@ def test_the_thesis_figure_stands_only_beside_its_own_setting():
 
 
 def test_a_reason_with_a_pipe_stays_inside_its_table_cell():
-    from lacectl.cli import _cell
+    from lacectl.text import md_cell as _cell
     assert _cell("no first throw: |Lk| = 0.1") == "no first throw: \\|Lk\\| = 0.1"
