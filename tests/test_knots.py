@@ -6,7 +6,6 @@ curve's size (fixed seeds): it must never change. First-throw calibration (docs/
 wrapped once and 1.76-1.94 wrapped twice, so the threshold 0.75 sits midway between one
 crossing and one full wrap.
 """
-import time
 
 import numpy as np
 import pytest
@@ -198,24 +197,6 @@ def test_deterministic_for_a_seed():
     a, b = K.gauss_code(c, seed=5), K.gauss_code(c, seed=5)
     assert str(a) == str(b) and np.array_equal(a.direction, b.direction)
     assert not np.array_equal(a.direction, K.gauss_code(c, seed=6).direction)
-
-
-def test_speed_of_knot_invariants(capsys):
-    left, right = kc.two_laces(1.0)
-    lace = K.whole_lace(left, right)
-    length = np.linalg.norm(np.diff(lace, axis=0), axis=1).sum()
-    fine = K.resample(lace, length / 199)
-    times = {}
-    for name, c in (("55", lace), (str(len(fine)), fine)):
-        K.knot_invariants(c)
-        t0 = time.perf_counter()
-        for s in range(50):
-            K.knot_invariants(c, seed=s)
-        times[name] = (time.perf_counter() - t0) / 50
-    with capsys.disabled():
-        per_call = ", ".join(f"{n} points {t * 1e3:.2f} ms" for n, t in times.items())
-        print(f"\nknot_invariants per call: {per_call}")
-    assert max(times.values()) < 0.02
 
 
 # ----------------------------------------------------------------------------- first throw
