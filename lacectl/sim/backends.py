@@ -5,9 +5,11 @@ The core never imports a physics engine: a backend package declares
 """
 from __future__ import annotations
 
-from importlib.metadata import entry_points
+from importlib.metadata import PackageNotFoundError, entry_points, version
 
-from lacectl.errors import BackendMismatchError, UnknownBackendError
+from packaging.requirements import Requirement
+
+from lacectl.errors import BackendMismatchError, MissingExtraError, UnknownBackendError
 from lacectl.sim.scene import SceneConfig, validate
 
 GROUP = "lacectl.backends"
@@ -30,16 +32,58 @@ def agreed_backend(given: str | None = None, **recorded) -> str:
     return choice
 
 
-def available_backends() -> dict:
+def _missing(requirement: str, extras: set) -> bool:
+    """Whether `requirement` (a Requires-Dist line) is needed by one of `extras` and not installed."""
+    req = Requirement(requirement)
+    if req.marker is None or not any(req.marker.evaluate({"extra": e}) for e in extras):
+        return False
+    try:
+        version(req.name)
+    except PackageNotFoundError:
+        return True
+    return False
+
+
+def missing_extras(ep) -> list[str]:
+    """The extras a backend's entry point declares (`name = "module:Class [extra]"`) whose packages are not
+    installed: found from the package metadata alone, without importing the engine."""
+    extras = set(ep.extras)
+    if not extras or ep.dist is None:
+        return []
+    return sorted(e for e in extras if any(_missing(r, {e}) for r in ep.dist.requires or []))
+
+
+def registered_backends() -> dict:
+    """Every backend an installed package registers, importable or not."""
     return {ep.name: ep for ep in entry_points(group=GROUP)}
 
 
+def available_backends() -> dict:
+    """The backends that can be built here: registered, with the packages of their extras installed."""
+    return {name: ep for name, ep in registered_backends().items() if not missing_extras(ep)}
+
+
+def install_hint(ep) -> str:
+    """The pip command that installs what backend `ep` lacks."""
+    return f"pip install '{ep.dist.name}[{','.join(missing_extras(ep))}]'"
+
+
+def backends_line() -> str:
+    """'a, b; not installed: c (pip install ...)': the installed backends, then the others, for help and errors."""
+    found, other = available_backends(), registered_backends()
+    lacking = [f"{n} ({install_hint(ep)})" for n, ep in sorted(other.items()) if n not in found]
+    return f"{', '.join(sorted(found)) or 'none'}" + (f"; not installed: {', '.join(lacking)}" if lacking else "")
+
+
 def backend_entry(name: str):
-    """The installed backend `name`'s entry point, or an UnknownBackendError naming the installed ones."""
-    found = available_backends()
-    if name not in found:
-        raise UnknownBackendError(f"unknown backend {name!r}; installed backends: {sorted(found) or 'none'}")
-    return found[name]
+    """The installed backend `name`'s entry point; a MissingExtraError saying what to install for one registered
+    without its engine, an UnknownBackendError naming the installed ones for any other name."""
+    registered = registered_backends()
+    if name in registered and missing_extras(registered[name]):
+        raise MissingExtraError(f"backend {name!r} is not installed: {install_hint(registered[name])}")
+    if name not in registered:
+        raise UnknownBackendError(f"unknown backend {name!r}; installed backends: {backends_line()}")
+    return registered[name]
 
 
 def make_system(name: str = DEFAULT_BACKEND, scene: SceneConfig | None = None):
