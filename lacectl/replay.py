@@ -21,18 +21,17 @@ from pathlib import Path
 import numpy as np
 
 from lacectl.errors import ConfigError, MissingExtraError
+from lacectl.sim import palette
 from lacectl.sim.scene import SceneConfig
 from lacectl.sim.system import DEFAULT_CAMERA
 from lacectl.task.task import STAGES
 from lacectl.text import html_text, script_json
 
-# colours (0xRRGGBB): the laces' are the ones a screenshot test looks for
-LACE_COLORS = {"left": 0xD62728, "right": 0x2CA02C}
-SHOE_COLOR = 0x6B7B8C
-CONNECTOR_COLOR = 0x9A8F7A
-GRIPPER_COLORS = {"left": 0x4A4A58, "right": 0x58584A}
-FINGER_COLOR = 0x303030
 ARMS = ("left", "right")
+# the renderers' palette (lacectl/sim/palette.py) as three.js colours, 0xRRGGBB; a screenshot test looks for the laces'
+LACE_COLORS = {arm: palette.hex_rgb(palette.LACE[arm]) for arm in ARMS}
+GRIPPER_COLORS = {arm: palette.hex_rgb(palette.GRIPPER[arm]) for arm in ARMS}
+SHOE_COLOR, CONNECTOR_COLOR, FINGER_COLOR = map(palette.hex_rgb, (palette.SHOE, palette.CONNECTOR, palette.FINGER))
 
 
 def _meshcat():
@@ -267,13 +266,15 @@ var lacectlTimeline = {timeline};
     lines.push("<b>" + esc(R.backend) + "</b>, " + esc(R.condition) + " &middot; t = " + t.toFixed(2) + " / " + R.duration.toFixed(2) + " s");
     if (done < n) {{
       var st = R.move_stage[done];
-      lines.push("move " + (done + 1) + " / " + n + (st === null ? "" : " [stage " + st + "]") + ": " + esc(R.move_names[done] || "(unnamed)"));
+      // moves numbered from 0, as `lacectl demo` prints them and a failure text names them ("move 3: ...")
+      lines.push("move " + done + " of 0-" + (n - 1) + (st === null ? "" : " [stage " + st + "]") + ": "
+                 + esc(R.move_names[done] || "(unnamed)"));
     }} else {{
       lines.push("all " + n + " moves done");
     }}
     R.stages.forEach(function (s) {{
       var head = "stage " + s.stage + " (" + esc(s.name) + "): ";
-      if (done < s.end) lines.push('<span class="pending">' + head + "judged after move " + s.end + "</span>");
+      if (done < s.end) lines.push('<span class="pending">' + head + "judged after move " + (s.end - 1) + "</span>");
       else if (s.ok) lines.push('<span class="ok">' + head + "SUCCESS</span>");
       else lines.push('<span class="bad">' + head + "failed" + (s.why ? ": " + esc(s.why) : "") + "</span>");
     }});

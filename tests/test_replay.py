@@ -18,7 +18,7 @@ from PIL import Image
 import lacectl
 from lacectl.cli import main
 from lacectl.errors import ConfigError
-from lacectl.replay import LACE_COLORS, export_replay, replay_timeline
+from lacectl.replay import ARMS, LACE_COLORS, export_replay, replay_timeline
 from lacectl.run.rollout import Trajectory
 
 umsgpack = pytest.importorskip("umsgpack", reason="the replay extra (meshcat) is not installed")
@@ -68,6 +68,38 @@ def test_the_scene_holds_shoe_laces_grippers_and_their_motion(stage1, page):
     assert link[1]["name"] == ".quaternion" and len(link[1]["keys"][0]["value"]) == 4
 
 
+def test_the_page_and_the_renderers_share_one_palette(page, system):
+    """The PNG frames (each backend's renderer) and the replay page colour the laces, grippers, fingers, shoe and
+    connector alike: the one palette of lacectl/sim/palette.py."""
+    import mujoco
+    from lacectl.sim import palette
+    from lacectl.sim.scene import SceneConfig
+    from lacectl_mujoco.system import engine_settings, scene_xml
+    want = {"shoe": palette.SHOE, "connector": palette.CONNECTOR, "fingers": palette.FINGER,
+            **{f"{arm} lace": palette.LACE[arm] for arm in ARMS}, **{f"{arm} gripper": palette.GRIPPER[arm] for arm in ARMS}}
+    shown = {c["path"]: c["object"]["materials"][0]["color"] for c in _commands(page.read_text())
+             if c["type"] == "set_object"}
+    on_page = {"shoe": shown["/lacectl/shoe"], "connector": shown["/lacectl/connector"],
+               "fingers": shown["/lacectl/grippers/left/finger0/shape"],
+               **{f"{arm} lace": shown[f"/lacectl/laces/{arm}/link07/shape"] for arm in ARMS},
+               **{f"{arm} gripper": shown[f"/lacectl/grippers/{arm}/body"] for arm in ARMS}}
+    assert on_page == {k: palette.hex_rgb(v) for k, v in want.items()}
+    rgba = lambda body: {tuple(np.round(v[7], 6)) for v in system.client.getVisualShapeData(body)}   # noqa: E731
+    pybullet = {"shoe": rgba(system.shoe), "connector": rgba(system.connector),
+                **{f"{arm} lace": rgba(lace) for arm, lace in zip(ARMS, system.laces)},
+                **{f"{arm} gripper": rgba(g.body) - {palette.FINGER} for arm, g in zip(ARMS, system.grippers)},
+                "fingers": {palette.FINGER} & rgba(system.grippers[1].body)}
+    assert pybullet == {k: {v} for k, v in want.items()}
+    model = mujoco.MjModel.from_xml_string(scene_xml(SceneConfig(), engine_settings(SceneConfig())))
+    mj = {}
+    for i in range(model.ngeom):       # the shoe, connector and lace links are named geoms; a gripper's, its bodies'
+        part = model.geom(i).name or model.body(model.geom_bodyid[i]).name
+        key = ("fingers" if "_finger" in part else part.replace("_gripper", " gripper") if part.endswith("_gripper")
+               else part.split("_")[0] + " lace" if "_lace" in part else part)
+        mj.setdefault(key, set()).add(tuple(np.round(model.geom_rgba[i].astype(float), 6)))
+    assert mj == {k: {v} for k, v in want.items()}
+
+
 def test_the_timeline_names_moves_and_verdicts(stage1):
     tl = replay_timeline(stage1)
     assert tl["move_names"] == stage1.move_names and tl["move_stage"] == [1, 1, 1, 1]
@@ -100,13 +132,16 @@ def _hostile(field: str) -> str:
 
 @pytest.fixture(scope="module")
 def hostile(stage1, tmp_path_factory):
-    """The stage-1 episode with script in every string the page shows, saved and read back: a file from anyone."""
-    n = len(stage1.move_names)
-    traj = Trajectory(**{**stage1.__dict__, "success": {1: False},
-                         "move_names": [_hostile(f"move {i}") for i in range(n)],
-                         "failures": ["stage 1: " + _hostile("why"), _hostile("failure")],
-                         "meta": {**stage1.meta, "backend": _hostile("backend"), "condition": _hostile("condition")}})
-    return Trajectory.load(traj.save(tmp_path_factory.mktemp("hostile") / "hostile.npz"))
+    """The stage-1 episode's file with script in every string the page shows, as anyone could write it."""
+    path = stage1.save(tmp_path_factory.mktemp("hostile") / "hostile.npz")
+    with np.load(path) as z:
+        arrays = {k: z[k] for k in z.files}
+    header = json.loads(str(arrays.pop("header")))
+    header["move_names"] = [_hostile(f"move {i}") for i in range(len(header["move_names"]))]
+    header["success"], header["failures"] = {"1": False}, ["stage 1: " + _hostile("why"), _hostile("failure")]
+    header["meta"].update(backend=_hostile("backend"), condition=_hostile("condition"))
+    np.savez_compressed(path, header=np.array(json.dumps(header)), **arrays)
+    return Trajectory.load(path)
 
 
 def test_strings_from_the_file_stay_data_in_the_page(hostile, tmp_path):
@@ -226,7 +261,7 @@ def _lace_mask(img, color):
 
 @pytest.mark.skipif(BROWSER is None, reason="no Chromium on this machine (apt-get install chromium; .ci/run "
                                             "installs it where apt-get is available)")
-def test_it_plays_to_the_end_in_a_real_browser(page, tmp_path):
+def test_it_plays_to_the_end_in_a_real_browser(stage1, page, tmp_path):
     browser = Chromium(tmp_path / "profile")
     try:
         browser.open(page.as_uri())
@@ -237,16 +272,24 @@ def test_it_plays_to_the_end_in_a_real_browser(page, tmp_path):
         overlay = browser.js("document.getElementById('lacectl-overlay').innerText")
         assert "all 4 moves done" in overlay and "stage 1 (lift both laces): SUCCESS" in overlay
         end = browser.screenshot()
+        # the scene left of meshcat's controls, whose blue checkmarks and time slider are the right lace's hue
+        scene = slice(0, int(browser.js("document.querySelector('.dg.main').getBoundingClientRect().left")))
         browser.open(page.as_uri() + "#t=0")
         assert browser.js("document.body.dataset.replay") == "held"
-        assert "move 1 / 4 [stage 1]: tilt up and align" in browser.js(
-            "document.getElementById('lacectl-overlay').innerText")
+        overlay = browser.js("document.getElementById('lacectl-overlay').innerText")
+        # moves numbered from 0, as `lacectl demo` prints them and a failure names them ("move 3: ...")
+        assert "move 0 of 0-3 [stage 1]: tilt up and align" in overlay
+        assert "stage 1 (lift both laces): judged after move 3" in overlay
         start = browser.screenshot()
+        tl = replay_timeline(stage1)
+        browser.open(page.as_uri() + f"#t={tl['times'][tl['moves_done'].index(2)]}")
+        assert f"move 2 of 0-3 [stage 1]: {stage1.move_names[2]}" in browser.js(
+            "document.getElementById('lacectl-overlay').innerText")
     finally:
         browser.close()
     Image.fromarray(end.astype(np.uint8)).save(tmp_path / "end.png")
     for arm, color in LACE_COLORS.items():
-        m0, m1 = _lace_mask(start, color), _lace_mask(end, color)
+        m0, m1 = _lace_mask(start[:, scene], color), _lace_mask(end[:, scene], color)
         assert m0.sum() > 500 and m1.sum() > 500, f"the {arm} lace is not drawn ({m0.sum()}, {m1.sum()} px)"
         overlap = (m0 & m1).sum() / min(m0.sum(), m1.sum())
         top0, top1 = np.argwhere(m0)[:, 0].min(), np.argwhere(m1)[:, 0].min()

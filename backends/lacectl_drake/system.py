@@ -39,11 +39,12 @@ from lacectl.errors import ConfigError
 from lacectl.sim.gripper_control import SpatialPID, check_explicit_damping, steps_per_update
 from lacectl.sim.lace_geometry import angles_towards, hanging_angles
 from lacectl.sim.scene import engine_settings_from
+from lacectl.sim import palette
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo
 
 NAMES = ("left", "right")
-LACE_RGBA = ((0.85, 0.2, 0.15, 1.0), (0.15, 0.35, 0.85, 1.0))
-GRIPPER_RGBA = ((0.9, 0.75, 0.2, 1.0), (0.2, 0.75, 0.4, 1.0))
+LACE_RGBA = tuple(palette.LACE[n] for n in NAMES)          # the one palette (lacectl/sim/palette.py)
+GRIPPER_RGBA = tuple(palette.GRIPPER[n] for n in NAMES)
 # Engine settings unless the scene's `backend: {drake: {...}}` overrides them (docs/scene-model.md).
 ENGINE_DEFAULTS = {
     "timestep": None,            # s; None: the scene's sim.timestep (1 ms; 2.5 ms diverges in the lift)
@@ -134,9 +135,9 @@ class DrakeShoeSystem(ShoeSystem):
             return plant.RegisterCollisionGeometry(body, X, shape, name, CoulombFriction(friction, friction))
 
         static = [geometry(shoe_body, RigidTransform(RotationMatrix.MakeYRotation(math.pi / 2), list(sh.center)),
-                           Cylinder(sh.radius, sh.length), "shoe", sh.friction, (0.55, 0.4, 0.25, 1)),
+                           Cylinder(sh.radius, sh.length), "shoe", sh.friction, palette.SHOE),
                   geometry(shoe_body, RigidTransform(RotationMatrix.MakeXRotation(math.pi / 2), [0, 0, la.anchor_z]),
-                           Cylinder(co.radius, 2 * la.anchor_y), "connector", co.friction, (0.6, 0.6, 0.6, 1))]
+                           Cylinder(co.radius, 2 * la.anchor_y), "connector", co.friction, palette.CONNECTOR)]
         L, r = la.link_lengths, la.radius
         limit = la.joint_limit if la.joint_limit < math.pi else math.inf
         self._lace_bodies, self._lace_joints, self._anchor_joints, self._lace_geoms = [], [], [], []
@@ -188,7 +189,7 @@ class DrakeShoeSystem(ShoeSystem):
                 finger = plant.AddRigidBody(f"{name}_finger{k}", inst, inertia)
                 for part, (c, h) in enumerate(zip(centres, halves)):
                     geoms.append(geometry(finger, RigidTransform(c), Box(*(2 * v for v in h)),
-                                          f"{name}_finger{k}_{part}", g.friction, (0.3, 0.3, 0.3, 1)))
+                                          f"{name}_finger{k}_{part}", g.friction, palette.FINGER))
                 j = plant.AddJoint(PrismaticJoint(f"{name}_finger{k}", body.body_frame(), finger.body_frame(),
                                                   [sign, 0.0, 0.0]))
                 j.set_position_limits([0.0], [0.5 * g.max_width])

@@ -27,10 +27,9 @@ from lacectl.errors import ConfigError  # noqa: E402
 from lacectl.sim.scene import engine_settings_from  # noqa: E402
 from lacectl.sim.gripper_control import steps_per_update  # noqa: E402
 from lacectl.sim.lace_geometry import angles_towards, hanging_angles  # noqa: E402
+from lacectl.sim import palette  # noqa: E402
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo  # noqa: E402
 NAMES = ("left", "right")
-LACE_RGBA = ("0.85 0.2 0.15 1", "0.15 0.35 0.85 1")
-GRIPPER_RGBA = ("0.9 0.75 0.2 1", "0.2 0.75 0.4 1")
 # Engine settings unless the scene's `backend: {mujoco: {...}}` overrides them (docs/scene-model.md).
 ENGINE_DEFAULTS = {
     "timestep": 0.005,           # s; None: the scene's sim.timestep (PyBullet's 1 ms)
@@ -142,9 +141,9 @@ def scene_xml(scene, eng: dict) -> str:
                 f'<body name="{name}_finger{k}" quat="{q}" gravcomp="{gc}">'
                 f'<joint name="{name}_finger{k}" type="slide" axis="{sign:g} 0 0" range="0 {0.5 * g.max_width:.10g}"/>'
                 f'<geom type="box" size="{_v([fx, fy, fz])}" pos="{_v([sign * fx, by + fy, 0])}" '
-                f'mass="{g.finger_mass * vf / (vf + vb):.10g}" rgba="0.3 0.3 0.3 1" friction="{g.friction:.10g} 0.005 0.0001" {moving}/>'
+                f'mass="{g.finger_mass * vf / (vf + vb):.10g}" rgba="{_v(palette.FINGER)}" friction="{g.friction:.10g} 0.005 0.0001" {moving}/>'
                 f'<geom type="box" size="{_v([kx, ky, kz])}" pos="{_v([sign * (kx - g.block_inset), by + 2 * fy - ky, 0])}" '
-                f'mass="{g.finger_mass * vb / (vf + vb):.10g}" rgba="0.3 0.3 0.3 1" friction="{g.friction:.10g} 0.005 0.0001" {moving}/>'
+                f'mass="{g.finger_mass * vb / (vf + vb):.10g}" rgba="{_v(palette.FINGER)}" friction="{g.friction:.10g} 0.005 0.0001" {moving}/>'
                 f'</body>')
         joints = "".join(f'<joint name="{name}_{kind}{ax}" type="{"slide" if kind == "p" else "hinge"}" '
                          f'axis="{_v(np.eye(3)[i])}" limited="false"/>'
@@ -184,11 +183,11 @@ def scene_xml(scene, eng: dict) -> str:
   <worldbody>
     <light pos="1 0.5 2" dir="-0.4 -0.2 -1" directional="true"/>
     <geom name="shoe" type="cylinder" size="{sh.radius:.10g} {0.5 * sh.length:.10g}" pos="{_v(sh.center)}"
-          euler="0 {math.pi / 2:.10g} 0" friction="{sh.friction:.10g} 0.005 0.0001" rgba="0.55 0.4 0.25 1" {static}/>
+          euler="0 {math.pi / 2:.10g} 0" friction="{sh.friction:.10g} 0.005 0.0001" rgba="{_v(palette.SHOE)}" {static}/>
     <geom name="connector" type="cylinder" size="{co.radius:.10g} {la.anchor_y:.10g}" pos="0 0 {la.anchor_z:.10g}"
-          euler="{math.pi / 2:.10g} 0 0" friction="{co.friction:.10g} 0.005 0.0001" rgba="0.6 0.6 0.6 1" {static}/>
-    {''.join(lace(s, n, rgba) for s, n, rgba in zip(SIDES, NAMES, LACE_RGBA))}
-    {''.join(gripper(n, p, q, rgba) for n, p, q, rgba in zip(NAMES, gpos, grpy, GRIPPER_RGBA))}
+          euler="{math.pi / 2:.10g} 0 0" friction="{co.friction:.10g} 0.005 0.0001" rgba="{_v(palette.CONNECTOR)}" {static}/>
+    {''.join(lace(s, n, _v(palette.LACE[n])) for s, n in zip(SIDES, NAMES))}
+    {''.join(gripper(n, p, q, _v(palette.GRIPPER[n])) for n, p, q in zip(NAMES, gpos, grpy))}
   </worldbody>
   <contact>{''.join(f'<exclude body1="{n}_finger0" body2="{n}_finger1"/>' for n in NAMES)}</contact>
   <actuator>{actuators}</actuator>

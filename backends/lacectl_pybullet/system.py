@@ -36,9 +36,10 @@ from pybullet_utils.bullet_client import BulletClient  # noqa: E402
 from lacectl.errors import ConfigError  # noqa: E402
 from lacectl.sim.gripper_control import SpatialPID, check_explicit_damping, steps_per_update  # noqa: E402
 from lacectl.sim.lace_geometry import angles_towards, hanging_angles  # noqa: E402
+from lacectl.sim import palette  # noqa: E402
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo  # noqa: E402
 
-LACE_COLORS = ([0.85, 0.2, 0.15, 1], [0.15, 0.35, 0.85, 1])
+LACE_COLORS = (palette.LACE["left"], palette.LACE["right"])      # the one palette (lacectl/sim/palette.py)
 # Engine settings unless the scene's `backend: {pybullet: {...}}` overrides them. Bullet's
 # default 2 cm contact-breaking threshold keeps many speculative contacts around 1 cm laces;
 # 5 mm gave the same stage-1 outcome on 24 benchmark conditions, about 25% faster.
@@ -76,7 +77,7 @@ class _Gripper:
                                                     collisionFramePositions=centers))
             viss.append(c.createVisualShapeArray([pb.GEOM_BOX] * 2, halfExtents=ext,
                                                  visualFramePositions=centers,
-                                                 rgbaColors=[[0.3, 0.3, 0.3, 1]] * 2))
+                                                 rgbaColors=[palette.FINGER] * 2))
         self.body = c.createMultiBody(
             baseMass=g.body_mass, baseCollisionShapeIndex=body_col, baseVisualShapeIndex=body_vis,
             basePosition=list(position), baseOrientation=pb.getQuaternionFromEuler(list(rpy)),
@@ -143,20 +144,20 @@ class PyBulletShoeSystem(ShoeSystem):
         self.shoe = c.createMultiBody(
             0, c.createCollisionShape(pb.GEOM_CYLINDER, radius=sh.radius, height=sh.length),
             c.createVisualShape(pb.GEOM_CYLINDER, radius=sh.radius, length=sh.length,
-                                rgbaColor=[0.55, 0.4, 0.25, 1]),
+                                rgbaColor=palette.SHOE),
             basePosition=list(sh.center), baseOrientation=q_shoe)
         c.changeDynamics(self.shoe, -1, lateralFriction=sh.friction)
         la, co = s.lace, s.connector
         self.connector = c.createMultiBody(
             0, c.createCollisionShape(pb.GEOM_CYLINDER, radius=co.radius, height=2 * la.anchor_y),
             c.createVisualShape(pb.GEOM_CYLINDER, radius=co.radius, length=2 * la.anchor_y,
-                                rgbaColor=[0.6, 0.6, 0.6, 1]),
+                                rgbaColor=palette.CONNECTOR),
             basePosition=[0, 0, la.anchor_z], baseOrientation=_rot_x(math.pi / 2))
         c.changeDynamics(self.connector, -1, lateralFriction=co.friction)
         self.laces = [self._build_lace(side, color) for side, color in zip(SIDES, LACE_COLORS)]
         g = s.gripper
-        self.grippers = [_Gripper(self, g.left_position, g.left_rpy, [0.9, 0.75, 0.2, 1]),
-                         _Gripper(self, g.right_position, g.right_rpy, [0.2, 0.75, 0.4, 1])]
+        self.grippers = [_Gripper(self, g.left_position, g.left_rpy, palette.GRIPPER["left"]),
+                         _Gripper(self, g.right_position, g.right_rpy, palette.GRIPPER["right"])]
         n = len(la.link_lengths)
         self._real_links = [-1] + [2 * i - 1 for i in range(1, n)]
         self._lace_joints = list(range(2 * (n - 1)))
