@@ -6,7 +6,8 @@ from lacectl.controllers.demonstration import Demonstration
 from lacectl.controllers.mpc import AISMPC
 from lacectl.controllers.policies import ClosedLoopPolicy, OpenLoopPolicy
 from lacectl.sim.inputs import Move
-from lacectl.run.rollout import Trajectory, rollout, run_demonstration
+from lacectl.run.rollout import rollout, run_demonstration
+from lacectl.run.trajectory import Trajectory
 from lacectl.task.conditions import write_condition_set
 from lacectl.task.task import Task
 from lacectl.errors import ConfigError, LacectlError, MoveError, PolicyError, UnknownBackendError

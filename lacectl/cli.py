@@ -207,7 +207,7 @@ def cmd_replay(args) -> int:
     from pathlib import Path
     from lacectl.replay import export_replay
     from lacectl.run.progress import Progress
-    from lacectl.run.rollout import Trajectory
+    from lacectl.run.trajectory import Trajectory
     traj = Trajectory.load(args.file)
     out = Path(args.html) if args.html else Path(args.file).with_suffix(".html")
     written = export_replay(traj, out, title=args.title, progress=Progress("tracks", ""))

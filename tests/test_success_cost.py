@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from lacectl.task.cost import DemonstrationCost
-from lacectl.run.rollout import Trajectory
+from lacectl.run.trajectory import Trajectory
 from lacectl.task.success import crossings, gauss_code, laces_wrap
 
 

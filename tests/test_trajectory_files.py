@@ -2,6 +2,8 @@
 foreign file with a message naming it, and the commands that write one (demo --save, benchmark --keep)."""
 import json
 import zipfile
+from dataclasses import fields
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,8 +11,15 @@ import pytest
 import lacectl
 from lacectl.cli import main
 from lacectl.errors import FileFormatError
-from lacectl.run.rollout import Trajectory
+from lacectl.run.records import MoveRecord
+from lacectl.run.trajectory import Trajectory
 from lacectl.run.trajectory_file import VERSION
+
+DATA = Path(__file__).parent / "data"
+# the per-move lists a Trajectory gives, each over one MoveRecord field
+PER_MOVE = {"moves": "move", "move_names": "name", "policy_info": "policy_info", "settled": "settled",
+            "contacts": "contacts", "grip_force": "grip_force", "joint_excess": "joint_excess", "sim_time": "sim_time",
+            "wall_time": "wall_time"}
 
 
 def _same_poses(a, b):
@@ -37,6 +46,12 @@ def test_an_episode_round_trips_bit_for_bit(stage1, tmp_path):
     assert back.success == stage1.success == {1: True} and back.failures == stage1.failures
     assert back.settled == stage1.settled and back.contacts == stage1.contacts
     assert back.sim_time == stage1.sim_time
+    assert set(PER_MOVE.values()) == {f.name for f in fields(MoveRecord)}
+    for name, part in PER_MOVE.items():     # every per-move field, each as long as the episode and bit for bit
+        got, want = getattr(back, name), getattr(stage1, name)
+        assert len(want) == len(stage1.observations) - 1, name
+        assert np.array_equal(np.array(got, dtype=object), np.array(want, dtype=object)), name
+        assert [getattr(r, part) for r in back.records] == got, name
     assert (back.costs is None) == (stage1.costs is None)
     _same_poses(back.links, stage1.links)
     _same_poses(back.frames, stage1.frames)
@@ -100,6 +115,8 @@ def _header(change):
     (lambda p, d: _rewrite(p, d / "shape.npz", lambda k, v: v[:, :1] if k == "links_link_starts" else v),
      "member 'links_link_starts' has shape"),
     (lambda p, d: _rewrite(p, d / "drop.npz", lambda k, v: None if k == "moves" else v), "missing 'moves'"),
+    (lambda p, d: _rewrite(p, d / "force.npz", lambda k, v: None if k == "grip_force" else v),
+     "missing 'grip_force'"),
     (lambda p, d: _rewrite(p, d / "names.npz", _header(lambda h: h["move_names"].pop())),
      "3 move names and 4 policy infos for 4 moves"),
 ])
@@ -109,6 +126,28 @@ def test_a_bad_or_foreign_file_is_a_clear_error(stage1, tmp_path, make, message)
     with pytest.raises(FileFormatError, match="trajectory") as e:
         Trajectory.load(bad)
     assert message in str(e.value) and str(bad) in str(e.value)
+
+
+def test_a_version_1_file_still_loads(tmp_path):
+    """tests/data/trajectory-v1.npz was written by the version-1 code (MuJoCo stage 1, open loop, no frames):
+    it loads with every field it kept, the two it did not (grip force, joint excess) NaN, and saves as the
+    current version."""
+    path = DATA / "trajectory-v1.npz"
+    assert json.loads(str(np.load(path)["header"]))["version"] == 1 and VERSION == 2
+    traj = Trajectory.load(path)
+    demo = lacectl.Demonstration.load("mujoco-open-loop")
+    np.testing.assert_array_equal(np.array(traj.moves), demo.policy(1).params.reshape(-1, 8))
+    assert traj.move_names == ["tilt up and align", "go towards the shoe", "push into the lace", "lift the lace"]
+    assert traj.policy_info == [None] * 4 and traj.settled == [True] * 4 and traj.contacts == [0, 0, 6, 18]
+    assert traj.sim_time == [0.8600000000000007, 1.274999999999976, 2.859999999999939, 3.3599999999999905]
+    assert all(w > 0 for w in traj.wall_time) and traj.success == {1: True} and not traj.failures
+    assert np.isnan(traj.grip_force).all() and np.isnan(traj.joint_excess).all()
+    assert len(traj.links) == 5 and traj.frames == [] and traj.meta["backend"] == "mujoco"
+    again = Trajectory.load(traj.save(tmp_path / "again.npz"))
+    assert json.loads(str(np.load(tmp_path / "again.npz")["header"]))["version"] == VERSION
+    for a, b in zip(again.records, traj.records, strict=True):
+        for f in fields(MoveRecord):
+            assert np.array_equal(getattr(a, f.name), getattr(b, f.name), equal_nan=f.metadata.get("kind") is float), f.name
 
 
 def test_a_file_holding_objects_is_refused_without_running_them(stage1, tmp_path):

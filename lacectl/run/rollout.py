@@ -14,81 +14,14 @@ act(observation, t, system) -> Move (see lacectl.controllers.policies).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
 from lacectl.errors import MoveError, PolicyError
+from lacectl.run.records import LacePoses, MoveRecord
+from lacectl.run.trajectory import Trajectory
 from lacectl.sim.inputs import Move
 from lacectl.task.task import Task
-
-
-@dataclass
-class LacePoses:
-    """Where everything that moves is at one instant, to redraw it: per lace (left, right) each link's start
-    point and rotation (z along the lace, anchor to tip), and per gripper its position, rotation and width."""
-    time: float
-    link_starts: np.ndarray       # (2, n_links, 3)
-    link_rotations: np.ndarray    # (2, n_links, 3, 3)
-    gripper_positions: np.ndarray  # (2, 3)
-    gripper_rotations: np.ndarray  # (2, 3, 3)
-    widths: np.ndarray            # (2,)
-    move: int = 0                 # moves done when taken (during move t, and before it: t)
-
-    @classmethod
-    def of(cls, system, move: int = 0) -> "LacePoses":
-        (ls, lr), (rs, rr) = system.lace_links("left"), system.lace_links("right")
-        pos, rot, widths, _ = system.gripper_state()
-        return cls(float(system.sim_time()), np.array([ls, rs], dtype=float), np.array([lr, rr], dtype=float),
-                   np.array(pos, dtype=float), np.array(rot, dtype=float), np.array(widths, dtype=float), move)
-
-
-@dataclass
-class Trajectory:
-    """One episode: per move the observation before it, the move, and what happened."""
-    observations: list = field(default_factory=list)   # Observation, T + 1 of them
-    moves: list = field(default_factory=list)          # (8,) arrays
-    settled: list = field(default_factory=list)
-    contacts: list = field(default_factory=list)       # most contacts during each move
-    grip_force: list = field(default_factory=list)     # N: largest gripper-lace normal force during each move
-    joint_excess: list = field(default_factory=list)   # rad: furthest past the joint limit during each move
-    sim_time: list = field(default_factory=list)       # sim seconds each move took
-    wall_time: list = field(default_factory=list)
-    success: dict = field(default_factory=dict)        # {stage: bool}
-    failures: list = field(default_factory=list)       # every failure, in order
-    costs: np.ndarray | None = None                    # demonstration cost per observation
-    policy_info: list = field(default_factory=list)    # per move, the policy's `step_info` if it has one
-    move_names: list = field(default_factory=list)     # per move, the Move's name ('' for bare numbers)
-    links: list = field(default_factory=list)          # per observation, both laces' links (see LacePoses)
-    frames: list = field(default_factory=list)         # LacePoses every `frame_every` sim seconds, if asked
-    meta: dict = field(default_factory=dict)           # backend, scene, stage ends, initial condition
-
-    def save(self, path) -> Path:
-        """Write the episode as one .npz file (arrays plus a JSON header, no pickles; '.npz' is added where
-        `path` lacks it); returns the path written. Trajectory.load reads it back."""
-        from lacectl.run.trajectory_file import save_trajectory
-        return save_trajectory(self, path)
-
-    @classmethod
-    def load(cls, path) -> "Trajectory":
-        """A Trajectory from a file Trajectory.save wrote; a bad, truncated or foreign file, or one from a newer
-        format version, is a FileFormatError naming the file and what is wrong."""
-        from lacectl.run.trajectory_file import load_trajectory
-        return load_trajectory(path)
-
-    @property
-    def failure(self) -> str:
-        """Every failure of the episode, '; '-separated ('' if none)."""
-        return "; ".join(self.failures)
-
-    @property
-    def y(self) -> np.ndarray:
-        return np.stack([o.y for o in self.observations])
-
-    @property
-    def succeeded(self) -> bool:
-        return bool(self.success) and all(self.success.values()) and not self.failures
 
 
 class EpisodeLoop:
@@ -108,7 +41,7 @@ class EpisodeLoop:
     @property
     def t(self) -> int:
         """Moves done so far."""
-        return len(self.trajectory.moves)
+        return len(self.trajectory.records)
 
     @property
     def done(self) -> bool:
@@ -168,15 +101,11 @@ class EpisodeLoop:
         wall = time.perf_counter()
         res = self.system.move(move, callback=self.callback if self.frame_every is None else self._on_update)
         obs = self.system.observe()
-        traj.moves.append(move.vector)
-        traj.move_names.append(move.name)
-        traj.policy_info.append(info)
-        traj.settled.append(res.settled)
-        traj.contacts.append(res.max_contacts)
-        traj.grip_force.append(res.max_grip_force)
-        traj.joint_excess.append(res.max_joint_excess)
-        traj.sim_time.append(res.duration)
-        traj.wall_time.append(time.perf_counter() - wall)
+        record = MoveRecord(move=move.vector, name=move.name, policy_info=info, settled=res.settled,
+                            contacts=res.max_contacts, grip_force=res.max_grip_force,
+                            joint_excess=res.max_joint_excess, sim_time=res.duration,
+                            wall_time=time.perf_counter() - wall)
+        traj.records.append(record)
         traj.observations.append(obs)
         self._keep_poses()
         if res.diverged:
@@ -188,9 +117,9 @@ class EpisodeLoop:
                 held = self.system.hold(settle)
                 obs = traj.observations[-1] = self.system.observe()
                 self._keep_poses(replace=True)
-                traj.sim_time[-1] += held.duration
-                traj.grip_force[-1] = max(traj.grip_force[-1], held.max_grip_force)
-                traj.joint_excess[-1] = max(traj.joint_excess[-1], held.max_joint_excess)
+                record.sim_time += held.duration
+                record.grip_force = max(record.grip_force, held.max_grip_force)
+                record.joint_excess = max(record.joint_excess, held.max_joint_excess)
                 if held.diverged:
                     self.fail(f"stage {stage}: simulation diverged while the grippers held: {held.reason}")
                     return obs, held

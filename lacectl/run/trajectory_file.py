@@ -1,34 +1,41 @@
 """Trajectories as files: one .npz of plain arrays with a JSON header, read back through lacectl.files.
 
-Format `lacectl-trajectory`, version 1. The header (member `header`, JSON text) holds the format
+Format `lacectl-trajectory`, version 2. The header (member `header`, JSON text) holds the format
 name and version, the episode's record (backend, scene, stage ends, initial condition), the move
 names, the stage verdicts and failures, and each move's policy info as plain data. The arrays hold
 per observation (T + 1) the observation's parts and the lace link and gripper poses (`links_*`), per
-move (T) the move and what happened (`moves`, `settled`, `contacts`, `sim_time`, `wall_time`), the
-demonstration cost where it was computed, and the poses between moves where they were kept
-(`frames_*`). Nothing in the file is ever run: the arrays are read without pickles and the header
-with json (docs/security.md).
+move (T) each number of its MoveRecord (`moves`, `settled`, `contacts`, `grip_force`, `joint_excess`,
+`sim_time`, `wall_time`: the members are built from MoveRecord's fields), the demonstration cost where
+it was computed, and the poses between moves where they were kept (`frames_*`). Version 1, the same
+without `grip_force` and `joint_excess`, still loads, with those two NaN (not recorded). Nothing in the
+file is ever run: the arrays are read without pickles and the header with json (docs/security.md).
 """
 from __future__ import annotations
 
 import json
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
 
 from lacectl.errors import FileFormatError
 from lacectl.files import npz_json, read_npz
+from lacectl.run.records import LacePoses, MoveRecord
 from lacectl.sim.system import Observation
 
 FORMAT = "lacectl-trajectory"
-VERSION = 1
+VERSION = 2
 WHAT = "trajectory"
 
 OBS_PARTS = {"keypoints": (None, 3), "gripper_positions": (2, 3), "gripper_rotations": (2, 3, 3),
              "widths": (2,), "targets": (2, 4), "contacts": (), "time": ()}
 POSE_PARTS = {"time": (), "link_starts": (2, None, 3), "link_rotations": (2, None, 3, 3),
               "gripper_positions": (2, 3), "gripper_rotations": (2, 3, 3), "widths": (2,), "move": ()}
-MOVE_PARTS = {"moves": (8,), "settled": (), "contacts": (), "sim_time": (), "wall_time": ()}
+# per move, MoveRecord's numbers as array members {member: (field, kind, shape per move)} (the move's member is named
+# `moves`); its name and policy info are the header's `move_names` and `policy_info`
+MOVE_PARTS = {("moves" if f.name == "move" else f.name): (f.name, f.metadata["kind"], f.metadata["shape"])
+              for f in fields(MoveRecord) if "kind" in f.metadata}
+NOT_IN_VERSION_1 = ("grip_force", "joint_excess")
 
 
 def _plain(x):
@@ -57,15 +64,14 @@ def save_trajectory(traj, path) -> Path:
     path = Path(path)
     if path.suffix != ".npz":
         path = path.with_name(path.name + ".npz")
+    records = traj.records
     header = {"format": FORMAT, "version": VERSION, "meta": _plain(traj.meta),
-              "move_names": [str(n) for n in traj.move_names], "success": {str(k): bool(v) for k, v in traj.success.items()},
-              "failures": list(traj.failures), "policy_info": _plain(traj.policy_info)}
+              "move_names": [str(r.name) for r in records], "policy_info": _plain([r.policy_info for r in records]),
+              "success": {str(k): bool(v) for k, v in traj.success.items()}, "failures": list(traj.failures)}
     obs = traj.observations
     arrays = {f"obs_{k}": np.array([np.asarray(getattr(o, k)) for o in obs], dtype=float) for k in OBS_PARTS}
-    arrays["moves"] = np.array(traj.moves, dtype=float).reshape(len(traj.moves), 8)
-    arrays["settled"] = np.array(traj.settled, dtype=bool)
-    for k in ("contacts", "sim_time", "wall_time"):
-        arrays[k] = np.array(getattr(traj, k), dtype=float)
+    arrays |= {member: np.array([getattr(r, name) for r in records], dtype=kind).reshape(len(records), *shape)
+               for member, (name, kind, shape) in MOVE_PARTS.items()}
     if traj.costs is not None:
         arrays["costs"] = np.asarray(traj.costs, dtype=float)
     arrays.update(_poses_arrays(traj.links, "links"))
@@ -94,9 +100,9 @@ def _check(arrays: dict, key: str, first: int | None, tail: tuple, path, n_links
     return a
 
 
-def load_trajectory(path):
-    """The Trajectory in `path`, or a FileFormatError naming the file and what is wrong with it."""
-    from lacectl.run.rollout import LacePoses, Trajectory
+def load_trajectory(path) -> dict:
+    """The parts of the Trajectory in `path` as its constructor takes them (Trajectory.load builds it), or a
+    FileFormatError naming the file and what is wrong with it."""
     arrays = read_npz(path, WHAT)
     if "header" not in arrays:
         raise FileFormatError(f"{WHAT} {path}: not a lacectl trajectory file (no 'header' member; it holds "
@@ -111,7 +117,8 @@ def load_trajectory(path):
     if version > VERSION:
         raise FileFormatError(f"{WHAT} {path}: format version {version}, written by a newer lacectl; this one "
                               f"reads versions up to {VERSION}")
-    need = ([f"obs_{k}" for k in OBS_PARTS] + list(MOVE_PARTS) + [f"links_{k}" for k in POSE_PARTS])
+    need = ([f"obs_{k}" for k in OBS_PARTS] + [k for k in MOVE_PARTS if version > 1 or k not in NOT_IN_VERSION_1]
+            + [f"links_{k}" for k in POSE_PARTS])
     missing = [k for k in need if k not in arrays]
     if missing:
         raise FileFormatError(f"{WHAT} {path}: missing {', '.join(map(repr, missing))} (truncated or not "
@@ -123,7 +130,8 @@ def load_trajectory(path):
                                   f"expected a {kind.__name__}")
     T = arrays["moves"].shape[0] if arrays["moves"].ndim == 2 else -1
     n_links: list = []
-    got = {k: _check(arrays, k, T, tail, path, n_links) for k, tail in MOVE_PARTS.items()}
+    got = {k: _check(arrays, k, T, tail, path, n_links) if k in arrays else np.full(T, np.nan)    # version 1
+           for k, (_, _, tail) in MOVE_PARTS.items()}
     obs = {k: _check(arrays, f"obs_{k}", T + 1, tail, path, []) for k, tail in OBS_PARTS.items()}
     links = {k: _check(arrays, f"links_{k}", T + 1, tail, path, n_links) for k, tail in POSE_PARTS.items()}
     frames = {}
@@ -148,15 +156,15 @@ def load_trajectory(path):
                                 obs["gripper_rotations"][i].copy(), obs["widths"][i].copy(),
                                 obs["targets"][i].copy(), int(obs["contacts"][i]), float(obs["time"][i]))
                     for i in range(T + 1)]
-    return Trajectory(observations=observations, moves=[m.copy() for m in got["moves"]],
-                      settled=[bool(v) for v in got["settled"]], contacts=[int(v) for v in got["contacts"]],
-                      sim_time=[float(v) for v in got["sim_time"]], wall_time=[float(v) for v in got["wall_time"]],
-                      success=success, failures=[str(f) for f in header["failures"]],
-                      costs=arrays["costs"].astype(float) if "costs" in arrays else None,
-                      policy_info=list(header["policy_info"]), move_names=[str(n) for n in header["move_names"]],
-                      links=[poses(links, i) for i in range(T + 1)],
-                      frames=[poses(frames, i) for i in range(len(frames["time"]))] if frames else [],
-                      meta=header["meta"])
+    records = [MoveRecord(name=str(header["move_names"][i]), policy_info=header["policy_info"][i],
+                          **{name: np.array(got[k][i], dtype=kind) if shape else kind(got[k][i])
+                             for k, (name, kind, shape) in MOVE_PARTS.items()})
+               for i in range(T)]
+    return dict(observations=observations, records=records, success=success,
+                failures=[str(f) for f in header["failures"]],
+                costs=arrays["costs"].astype(float) if "costs" in arrays else None,
+                links=[poses(links, i) for i in range(T + 1)],
+                frames=[poses(frames, i) for i in range(len(frames["time"]))] if frames else [], meta=header["meta"])
 
 
 def _missing(path, key) -> bool:
