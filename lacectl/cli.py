@@ -18,7 +18,7 @@ from lacectl.task.task import STAGES, Task
 from lacectl.run.executors import make_executor
 from lacectl.run.rollout import rollout
 from lacectl.errors import ConfigError, LacectlError
-from lacectl.text import md_cell, md_text
+from lacectl.text import console_text, md_cell, md_text
 from lacectl.sim.scene import SceneConfig
 
 
@@ -101,7 +101,7 @@ def cmd_demo(args) -> int:
             move = policy.act(obs, t, system)
             if t:
                 _print_move_result(obs)
-            print(f"move {t:2d} [stage {demo.stages[t]}] {move.name}: "
+            print(f"move {t:2d} [stage {demo.stages[t]}] {console_text(move.name)}: "
                   f"left {_fmt(move.array[0])} right {_fmt(move.array[1])}", flush=True)
             return move
 
@@ -120,7 +120,7 @@ def cmd_demo(args) -> int:
               f"the whole lace closed: {n['whole_lace']} (det {n['determinant']}, v2 {n['v2']}, v3 {n['v3']}); "
               f"axis-projection wrap (diagnostic): {'yes' if n['axis_wrap'] else 'no'}")
     if traj.failure:
-        print(f"failure: {traj.failure}")
+        print(f"failure: {console_text(traj.failure)}")
     if traj.moves:
         f, x = int(np.argmax(traj.grip_force)), int(np.argmax(traj.joint_excess))
         print(f"largest gripper-lace normal force {traj.grip_force[f]:.0f} N (move {f}); lace joints at most "
@@ -214,7 +214,8 @@ def cmd_replay(args) -> int:
     poses = traj.frames or traj.links
     verdicts = ", ".join(f"stage {s} {'SUCCESS' if ok else 'failed'}" for s, ok in traj.success.items()) or "no stage"
     print(f"wrote {written}: {len(traj.moves)} moves, {len(poses)} poses over {poses[-1].time - poses[0].time:.2f} s "
-          f"({traj.meta.get('backend', '?')}, {traj.meta.get('condition', '?')}; {verdicts}); open it in any browser")
+          f"({console_text(traj.meta.get('backend', '?'))}, {console_text(traj.meta.get('condition', '?'))}; "
+          f"{verdicts}); open it in any browser")
     return 0
 
 

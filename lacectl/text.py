@@ -1,5 +1,5 @@
-"""Strings from files, escaped for what lacectl writes them into: a page's <script> and its HTML, Markdown, and
-matplotlib's text. A name or a failure text from a file someone sent (a demonstration's policy name, a trajectory's
+"""Strings from files, escaped for what lacectl writes them into: a page's <script> and its HTML, Markdown,
+matplotlib's text, and the terminal. A name or a failure text from a file someone sent (a demonstration's policy name, a trajectory's
 move names) is data wherever it goes: it shows as written and can neither run nor change the markup around it
 (docs/security.md). One escaper per context, here, so every writer escapes alike.
 """
@@ -45,3 +45,10 @@ def plot_text(text) -> str:
     """`text` as a matplotlib label or title that shows as written: each '$' escaped, so mathtext never parses it
     (an unbalanced or unknown command between two '$' would otherwise fail the whole figure)."""
     return str(text).replace("$", "\\$")
+
+
+def console_text(text) -> str:
+    """`text` for the terminal: every character that is not printable (escape sequences, carriage returns,
+    line breaks, bidirectional overrides) as its Python escape, so a name cannot recolour, clear or rewrite
+    what lacectl prints."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))

@@ -4,6 +4,7 @@ import ast
 import pickle
 import subprocess
 import sys
+from dataclasses import asdict
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -18,6 +19,8 @@ from lacectl.controllers.mpc import ExportedAIS, LatentQP
 from lacectl.controllers.qp import SOLVERS, make_solver, refine_box_qp
 from lacectl.errors import FileFormatError
 from lacectl.files import read_model
+from lacectl.run.rollout import rollout
+from lacectl.run.trajectory import Trajectory
 from lacectl.task.task import Task
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -99,7 +102,8 @@ def _run_linear(policy, ais, x0, T=5):
     x, costs = x0.copy(), [float(x0 @ ais.C @ x0)]
     policy.reset(None)
     for t in range(T):
-        u = policy.act(SimpleNamespace(y=x), t).array.reshape(-1)[:ais.act_dim]
+        move, _ = policy.act(SimpleNamespace(y=x), t)
+        u = move.array.reshape(-1)[:ais.act_dim]
         x = ais.A @ x + ais.B @ u
         costs.append(float(x @ ais.C @ x))
     return np.array(costs)
@@ -117,7 +121,7 @@ def test_aismpc_drives_the_cost_down_on_the_system_it_models():
             pass
 
         def act(self, obs, t, system=None):
-            return SimpleNamespace(array=ubar[t])
+            return SimpleNamespace(array=ubar[t]), None
     without = _run_linear(Demo(), ais, x0)
     assert with_mpc[1:].sum() < 0.8 * without[1:].sum()
     assert all(s.success and s.used == "mpc" for s in mpc.log) and len(mpc.log) == 5
@@ -128,7 +132,7 @@ def test_a_failed_solve_is_reported_and_not_used():
     ubar = np.zeros((5, 8))
     ubar[:, 0] = 0.5                                    # |u| <= 0.3 and |u - 0.5| <= 0.01 cannot both hold
     mpc = AISMPC(ais, ubar, horizon=3, du=0.01, u_max=0.3)
-    move = mpc.act(SimpleNamespace(y=np.ones(8)), 0)
+    move, _ = mpc.act(SimpleNamespace(y=np.ones(8)), 0)
     assert mpc.log[0].status.startswith("infeasible") and not mpc.log[0].success
     assert mpc.log[0].used == "demonstration" and np.array_equal(move.array.reshape(-1), ubar[0])
     tight = LatentQP(linear_ais(), np.zeros((5, 2)), horizon=5, solver="osqp",
@@ -358,11 +362,39 @@ def test_aismpc_builds_its_qp_once_and_a_pickled_copy_rebuilds_only_the_solver(m
     mpc = AISMPC(linear_ais(n=8, k=8), np.zeros((5, 8)), horizon=3, du=0.05)
     qp, solver = mpc.qp, mpc.qp.qp_solver
     obs = SimpleNamespace(y=np.ones(8))
-    first = mpc.act(obs, 0).array
+    first = mpc.act(obs, 0)[0].array
     mpc.act(obs, 1)
     assert mpc.qp is qp and mpc.qp.qp_solver is solver and built == ["osqp"]
     copy = pickle.loads(pickle.dumps(mpc))
     assert copy.qp._qp_solver is None and built == ["osqp"]        # nothing rebuilt or revalidated yet
-    assert np.array_equal(copy.act(obs, 0).array, first) and built == ["osqp", "osqp"]
+    assert np.array_equal(copy.act(obs, 0)[0].array, first) and built == ["osqp", "osqp"]
     copy.act(obs, 1)
     assert built == ["osqp", "osqp"]
+
+
+# --- a policy returns its step info ---------------------------------------------------------------------------
+
+def test_act_returns_the_move_and_the_solve_info():
+    mpc = AISMPC(linear_ais(n=8, k=8), np.zeros((5, 8)), horizon=3, du=0.05)
+    move, info = mpc.act(SimpleNamespace(y=np.ones(8)), 0)
+    assert move.array.shape == (2, 4) and info == asdict(mpc.log[0]) and info["used"] == "mpc"
+    assert not hasattr(mpc, "step_info")              # nothing left on the policy for rollout to read back
+
+
+def test_rollout_keeps_what_act_returns_with_each_move_and_a_bare_move_works_too(system, demo, tmp_path):
+    """act may return (move, info): rollout keeps each move's info (Trajectory.policy_info, and in the file); a
+    policy returning just its Move (the shipped ones but AIS-MPC, and users') gets None, in the same episode."""
+    inner, task = demo.policy(1), demo.task(1)
+
+    class Talks:
+        def reset(self, obs, system):
+            inner.reset(obs, system)
+
+        def act(self, obs, t, system):
+            return inner.act(obs, t, system), {"t": t, "contacts": obs.contacts}
+
+    talks, plain = rollout(system, Talks(), task=task), rollout(system, inner, task=task)
+    assert talks.succeeded and not talks.failures
+    assert talks.policy_info == [{"t": t, "contacts": o.contacts} for t, o in enumerate(talks.observations[:-1])]
+    assert plain.policy_info == [None] * 4 and np.array_equal(talks.y, plain.y)
+    assert Trajectory.load(talks.save(tmp_path / "talks")).policy_info == talks.policy_info

@@ -19,7 +19,7 @@ import lacectl
 from lacectl.cli import main
 from lacectl.errors import ConfigError
 from lacectl.replay import ARMS, LACE_COLORS, export_replay, replay_timeline
-from lacectl.run.trajectory import Trajectory
+from lacectl.run.rollout import Trajectory
 
 umsgpack = pytest.importorskip("umsgpack", reason="the replay extra (meshcat) is not installed")
 
@@ -156,6 +156,16 @@ def test_strings_from_the_file_stay_data_in_the_page(hostile, tmp_path):
     embedded = json.loads(re.search(r"var lacectlTimeline = (.*?);\n", ours).group(1))
     assert embedded == json.loads(json.dumps(replay_timeline(hostile)))               # every string, as it was
     assert embedded["backend"] == _hostile("backend") and embedded["move_names"][2] == _hostile("move 2")
+
+
+def test_the_command_prints_the_file_s_strings_as_text(hostile, tmp_path, capsys):
+    """`lacectl replay` names the backend and condition on the terminal: a line break or escape in them is shown
+    escaped, not obeyed."""
+    saved = hostile.save(tmp_path / "hostile.npz")
+    assert main(["replay", str(saved), "--html", str(tmp_path / "h.html")]) == 0
+    out = capsys.readouterr().out
+    assert out.count("\n") == 1 and out.startswith("wrote ") and "\u2028" not in out
+    assert "line\\nbreak" in out and "a\\u2028b" in out
 
 
 def test_the_command_writes_the_page_and_refuses_a_bad_file(stage1, tmp_path, capsys):

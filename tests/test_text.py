@@ -96,3 +96,19 @@ def test_every_figure_takes_labels_as_text(tmp_path):
     d = {"true": np.array([1.0, 2.0]), "predicted": np.array([1.5, 2.5]), "success": np.array([True, False]),
          "mpc_true": 1.2, "mpc_predicted": 1.1, "mpc_success": True}
     plot_predicted_vs_true(d, tmp_path / "p.png", title=label)
+
+
+def test_a_move_name_from_a_file_cannot_drive_the_terminal(tmp_path, capsys):
+    """`lacectl demo` prints each move's name: escape sequences and line breaks in it show as text, not as
+    commands to the terminal (a colour, a cleared screen, a line that looks like lacectl's own)."""
+    import yaml
+    from lacectl.cli import main
+    from lacectl.controllers.demonstration import _named
+    demo = yaml.safe_load(_named("pybullet-open-loop").read_text())
+    demo["moves"][1]["name"] = "go\x1b[2J\x1b]0;pwned\x07\rstage 1 (lift both laces): SUCCESS\nfake"
+    path = tmp_path / "hostile.yaml"
+    path.write_text(yaml.safe_dump(demo))
+    assert main(["demo", "--demonstration", str(path), "--stage", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "\x1b" not in out and "\x07" not in out and "\r" not in out
+    assert "move  1 [stage 1] go\\x1b[2J\\x1b]0;pwned\\x07\\rstage 1 (lift both laces): SUCCESS\\nfake: left" in out

@@ -292,7 +292,9 @@ class AISMPC:
     def reset(self, observation, system=None) -> None:
         self.log = []
 
-    def act(self, observation, t: int, system=None):
+    def act(self, observation, t: int, system=None) -> tuple:
+        """(the move at `t`, the solve's SolveInfo as a dict): the first planned move, or the demonstration's
+        where the solve failed; rollout keeps the info with the move (Trajectory.policy_info)."""
         from lacectl.sim.inputs import Move
         z1 = self.ais.encode(observation.y, t)
         U, info = self.qp.solve(z1, t)
@@ -302,5 +304,4 @@ class AISMPC:
         else:
             u = U[0]
         self.log.append(info)
-        self.step_info = asdict(info)
-        return Move(u.reshape(2, 4), f"mpc t={t} ({info.status})")
+        return Move(u.reshape(2, 4), f"mpc t={t} ({info.status})"), asdict(info)

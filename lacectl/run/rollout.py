@@ -8,8 +8,10 @@ simulation or an invalid move ends the episode as failed, with the reason in
 the Trajectory; it never raises into a long run. Every failure is kept, in
 order: a run that missed stage 1 and later broke a lace reports both.
 
-A policy is anything with reset(observation, system) and
-act(observation, t, system) -> Move (see lacectl.controllers.policies).
+A policy is anything with reset(observation, system) and act(observation, t, system) returning the
+move (a Move or its numbers; see lacectl.controllers.policies) or, as Gymnasium's step returns its
+info, (move, info) with info a dict of plain data about the step: rollout keeps it with the move
+(MoveRecord.policy_info, None where act returned the move alone).
 """
 from __future__ import annotations
 
@@ -150,12 +152,20 @@ def rollout(system, policy, ic=None, *, task: Task | None = None, callback=None,
     policy.reset(obs, system)
     while not loop.done:
         try:
-            move = policy.act(obs, loop.t, system)
+            move, info = _move_and_info(policy.act(obs, loop.t, system))
         except (MoveError, PolicyError) as e:
             loop.fail(f"move {loop.t}: invalid move: {e}")
             break
-        obs, _ = loop.step(move, getattr(policy, "step_info", None))
+        obs, _ = loop.step(move, info)
     return loop.trajectory
+
+
+def _move_and_info(acted) -> tuple:
+    """What a policy's act returned as (move, info): a (move, info dict or None) pair, or the move alone (info
+    None). A move is never such a pair: its numbers are not a dict."""
+    if isinstance(acted, tuple) and len(acted) == 2 and (acted[1] is None or isinstance(acted[1], dict)):
+        return acted
+    return acted, None
 
 
 def run_demonstration(system, demonstration="", ic=None, stage="all", callback=None,
