@@ -19,7 +19,7 @@ import lacectl
 from lacectl.cli import main
 from lacectl.errors import ConfigError
 from lacectl.replay import ARMS, LACE_COLORS, export_replay, replay_timeline
-from lacectl.run.rollout import Trajectory
+from lacectl.run.trajectory import Trajectory
 
 umsgpack = pytest.importorskip("umsgpack", reason="the replay extra (meshcat) is not installed")
 
