@@ -2,7 +2,7 @@
 
 Every reader names the file and what is wrong with it (missing, a folder, truncated,
 binary, malformed, not the kind of file expected) as a FileFormatError. None of them
-runs code from the file: YAML is read with safe_load, .npz without pickles, and
+runs code from the file: YAML is read with a safe loader, .npz without pickles, and
 model files with torch's weights-only loader. None of them lets a file exhaust memory:
 text has a size cap, YAML a cap on what its anchors and aliases expand to, and every
 .npz member's declared shape is checked against the bytes the member really holds
@@ -14,6 +14,7 @@ and `error`, the FileFormatError subclass to raise (DatasetError, CheckpointErro
 from __future__ import annotations
 
 import json
+import re
 import zipfile
 from pathlib import Path
 
@@ -25,6 +26,50 @@ from lacectl.errors import FileFormatError
 MAX_TEXT_BYTES = 64 * 2 ** 20      # a YAML or JSON file people write by hand (or we write) is far smaller
 MAX_YAML_VALUES = 10 ** 6          # values a YAML document may expand to through its aliases
 DEFLATE_MAX_RATIO = 1100           # deflate cannot expand data more than ~1032 times
+
+# YAML 1.1 (PyYAML's) reads a number with an exponent but no point, or no sign in the exponent (5e-4, 1.0e4, 2E3),
+# as a string; YAML 1.2 and people read it as a number, and so does lacectl: (tag, regexp, first characters)
+YAML_RESOLVERS = [("tag:yaml.org,2002:float",
+                   re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+                   list("-+0123456789."))]
+
+
+class PyYamlLoader(yaml.SafeLoader):
+    """PyYAML's own safe loader (pure Python), plus YAML_RESOLVERS."""
+
+
+class YamlDumper(yaml.SafeDumper):
+    """yaml.safe_dump's dumper, which quotes a string such as '5e-4' that the loaders would read as a number."""
+
+
+for _tag, _regexp, _first in YAML_RESOLVERS:
+    PyYamlLoader.add_implicit_resolver(_tag, _regexp, _first)
+    YamlDumper.add_implicit_resolver(_tag, _regexp, _first)
+if getattr(yaml, "__with_libyaml__", False):
+    class YamlLoader(yaml.CSafeLoader):
+        """libyaml's safe loader (C, several times faster: benchmarks/yaml_load.py), plus YAML_RESOLVERS."""
+    for _tag, _regexp, _first in YAML_RESOLVERS:
+        YamlLoader.add_implicit_resolver(_tag, _regexp, _first)
+else:
+    YamlLoader = PyYamlLoader
+MAX_YAML_RECHECK_BYTES = 2 ** 20       # a malformed YAML file up to this size is read again for PyYAML's message
+
+
+def _load_yaml(text: str):
+    """The document in `text`, read with YamlLoader. Where libyaml finds it malformed, PyYAML's loader reads it again
+    for its error, the one lacectl always gave: libyaml's are terser (an undefined alias without its name, a
+    truncated file's end a line late, deep nesting not as such); not for a file over MAX_YAML_RECHECK_BYTES."""
+    try:
+        return yaml.load(text, Loader=YamlLoader)
+    except yaml.YAMLError:
+        if YamlLoader is PyYamlLoader or len(text) > MAX_YAML_RECHECK_BYTES:
+            raise
+        return yaml.load(text, Loader=PyYamlLoader)
+
+
+def yaml_text(data, **options) -> str:
+    """`data` as YAML text that read_yaml reads back the same (options as yaml.safe_dump's)."""
+    return yaml.dump(data, Dumper=YamlDumper, **options)
 
 
 def existing_file(path, what: str, error=FileFormatError) -> Path:
@@ -72,13 +117,13 @@ def _expanded_size(data, budget: int) -> int:
 
 
 def read_yaml(path, what: str, error=FileFormatError, allow_empty: bool = False) -> dict:
-    """A YAML file holding a mapping, read with yaml.safe_load (no tags that build Python objects).
+    """A YAML file holding a mapping, read with YamlLoader, a safe loader (no tags that build Python objects).
 
     An empty file is {} where `allow_empty`, else an error; a top level that is not a mapping is an error."""
     p = existing_file(path, what, error)
     text = read_text(p, what, error)
     try:
-        data = yaml.safe_load(text)
+        data = _load_yaml(text)
     except yaml.constructor.ConstructorError as e:
         where = f" (line {e.problem_mark.line + 1})" if e.problem_mark else ""
         raise error(f"{what} {p}: {e.problem}{where}: lacectl reads plain YAML only (mappings, lists, numbers, "

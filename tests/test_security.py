@@ -285,3 +285,33 @@ def test_a_binary_file_where_yaml_is_expected(tmp_path):
     (tmp_path / "demo.yaml").write_bytes(b"\x89PNG\r\n\x1a\n" + bytes(100))
     with pytest.raises(FileFormatError, match=r"demo.yaml: a binary file, not UTF-8 text \(byte 0x89 at offset 0\)"):
         Demonstration.load(str(tmp_path / "demo.yaml"))
+
+
+def test_yaml_is_read_with_libyaml_where_installed_and_reads_as_the_python_loader_does():
+    """read_yaml's loader is libyaml's (C) where PyYAML has it; every shipped and stored YAML file reads the same
+    with it as with the pure-Python loader (with lacectl's one addition: 5e-4 is a number)."""
+    from pathlib import Path
+
+    from lacectl import files
+    assert issubclass(files.YamlLoader, yaml.CSafeLoader if yaml.__with_libyaml__ else yaml.SafeLoader)
+    root = Path(__file__).resolve().parents[1]
+    paths = sorted(root.glob("lacectl/data/**/*.yaml")) + sorted(root.glob("benchmarks/results/**/*.yaml"))
+    assert len(paths) >= 20
+    for path in paths:
+        text = path.read_text()
+        assert files.read_yaml(path, "file") == yaml.load(text, Loader=files.PyYamlLoader), path
+
+
+@pytest.mark.parametrize("text, message", [
+    ("a: *nope\n", "found undefined alias 'nope'"),
+    ("name: cut\nconditions:\n  - [[0.01, 0.0,", "at line 3, column 17: while parsing a flow node: expected the node"),
+    ("a: " + "[" * 2000 + "]" * 2000 + "\n", "YAML nested too deeply"),
+], ids=["alias", "truncated", "nested"])
+def test_a_malformed_yaml_file_gets_pyyamls_own_message(tmp_path, text, message):
+    """libyaml's messages are terser (no alias name, a truncated file's end a line late, nesting as a scanner
+    error): a malformed file is read again by PyYAML's loader, and the message is the one lacectl always gave."""
+    from lacectl.files import read_yaml
+    (tmp_path / "bad.yaml").write_text(text)
+    with pytest.raises(FileFormatError) as e:
+        read_yaml(tmp_path / "bad.yaml", "file")
+    assert message in str(e.value)
