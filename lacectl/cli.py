@@ -2,8 +2,11 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 import time
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -16,6 +19,7 @@ from lacectl.task.knots import FIRST_THROW_LINK
 from lacectl.task.success import FIRST_THROW_REACH, tie_numbers
 from lacectl.task.task import STAGES, Task
 from lacectl.run.executors import make_executor
+from lacectl.run.journal import Interrupted, interrupted
 from lacectl.run.rollout import rollout
 from lacectl.errors import ConfigError, LacectlError
 from lacectl.text import console_text, md_cell, md_text
@@ -140,14 +144,20 @@ def cmd_demo(args) -> int:
 
 def cmd_cost(args) -> int:
     from lacectl.task.conditions import sample_conditions
-    from lacectl.run.evaluation import build_demonstration_cost
+    from pathlib import Path
+    from lacectl.run.evaluation import build_demonstration_cost, remove_journal
+    from lacectl.run.journal import RunLock
     from lacectl.run.progress import Progress
     conds = [InitialCondition.nominal()] + sample_conditions(args.samples, args.seed, "cost")
     demo, backend = resolve_demonstration(args.demonstration or "closed-loop", args.backend)
-    cost = build_demonstration_cost(demo, conds, args.stage, backend=backend, scene=_scene(args),
-                                    executor=args.executor, workers=args.workers, address=args.address,
-                                    progress=Progress("demonstration runs"))
-    written = cost.save(args.out)                 # with ".npz" added where --out lacks it
+    out = Path(args.out)
+    stem = out.with_suffix("") if out.suffix == ".npz" else out      # its journal: <stem>.episodes.jsonl
+    with RunLock(stem.with_name(stem.name + ".lock"), f"--out {out}"), _resumable("--resume"):
+        cost = build_demonstration_cost(demo, conds, args.stage, backend=backend, scene=_scene(args),
+                                        executor=args.executor, workers=args.workers, address=args.address,
+                                        progress=Progress("demonstration runs"), journal=stem, resume=args.resume)
+        written = cost.save(args.out)                 # with ".npz" added where --out lacks it
+        remove_journal(stem)                          # the cost file holds what the runs were kept for
     print(f"wrote {written}: {cost.references.shape[0]} reference trajectories of "
           f"{cost.horizon} observations")
     return 0
@@ -167,7 +177,8 @@ def _thesis_row(demo, res, stage) -> int | None:
 
 def cmd_benchmark(args) -> int:
     from pathlib import Path
-    from lacectl.run.evaluation import evaluate
+    from lacectl.run.evaluation import evaluate, journal_paths, results_name
+    from lacectl.run.journal import RunLock
     from lacectl.run.progress import Progress
     _known_backend(args.backend)
     scene = _scene(args)
@@ -175,28 +186,27 @@ def cmd_benchmark(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     rows = []
     _, backend = resolve_demonstration(args.policy[0], args.backend)
-    ex = make_executor(args.executor, args.workers, backend, scene, args.address)
-    try:
-        for spec in args.policy:
-            demo, _ = resolve_demonstration(spec, backend)
-            print(f"{demo.name} ({demo.kind}, {len(demo.policy(args.stage))} moves), stage {args.stage}, "
-                  f"conditions {args.conditions}, {ex.name} executor with {ex.workers} workers", flush=True)
-            res = evaluate(demo, args.conditions, stage=args.stage, executor=ex, backend=backend,
-                           keep_trajectories=args.keep, frame_every=REPLAY_FRAME_EVERY if args.keep else None,
-                           progress=Progress())
-            stem = out / f"{demo.name}-stage{args.stage}-{res.conditions.replace(':', '').replace('[', '').replace(']', '')}"
-            res.to_json(stem.with_suffix(".json"))
-            res.to_csv(stem.with_suffix(".csv"))
-            rows.append((res, _thesis_row(demo, res, args.stage)))
-            print(f"  wrote {stem}.json and .csv", flush=True)
-            if args.keep:
-                folder = Path(f"{stem}-trajectories")
-                for i, traj in sorted(res.trajectories.items()):
-                    traj.save(folder / f"episode-{i:03d}.npz")
-                print(f"  wrote {len(res.trajectories)} trajectories to {folder}/ (lacectl replay FILE --html OUT.html)",
-                      flush=True)
-    finally:
-        ex.close()
+    set_name, _ = resolve_conditions(args.conditions)
+    with RunLock(out / ".lock", f"--out {out}"), _resumable("--resume"):
+        ex = make_executor(args.executor, args.workers, backend, scene, args.address)
+        try:
+            for spec in args.policy:
+                demo, _ = resolve_demonstration(spec, backend)
+                print(f"{demo.name} ({demo.kind}, {len(demo.policy(args.stage))} moves), stage {args.stage}, "
+                      f"conditions {args.conditions}, {ex.name} executor with {ex.workers} workers", flush=True)
+                stem = out / results_name(demo.name, args.stage, set_name)   # its episodes: <stem>.episodes.jsonl
+                res = evaluate(demo, args.conditions, stage=args.stage, executor=ex, backend=backend,
+                               keep_trajectories=args.keep, frame_every=REPLAY_FRAME_EVERY if args.keep else None,
+                               progress=Progress(), journal=stem, resume=args.resume)
+                res.to_json(stem.with_suffix(".json"))
+                res.to_csv(stem.with_suffix(".csv"))
+                rows.append((res, _thesis_row(demo, res, args.stage)))
+                print(f"  wrote {stem}.json and .csv", flush=True)
+                if args.keep:          # written as the episodes finished
+                    print(f"  wrote {len(res.trajectories)} trajectories to {journal_paths(stem)[1]}/ "
+                          f"(lacectl replay FILE --html OUT.html)", flush=True)
+        finally:
+            ex.close()
     table = _table(rows, args, backend)
     (out / "table.md").write_text(table + "\n")
     print("\n" + table)
@@ -253,10 +263,11 @@ def cmd_search(args) -> int:
 def cmd_dataset(args) -> int:
     from lacectl.ais.dataset import generate_dataset
     from lacectl.run.progress import Progress
-    d = generate_dataset(args.out, args.demonstration, stage=args.stage, episodes=args.episodes, seed=args.seed,
-                         action_range=args.action_range, cost_samples=args.cost_samples, executor=args.executor,
-                         workers=args.workers, backend=args.backend, scene=_scene(args), address=args.address,
-                         progress=Progress())
+    with _resumable(""):               # the same command again resumes
+        d = generate_dataset(args.out, args.demonstration, stage=args.stage, episodes=args.episodes, seed=args.seed,
+                             action_range=args.action_range, cost_samples=args.cost_samples, executor=args.executor,
+                             workers=args.workers, backend=args.backend, scene=_scene(args), address=args.address,
+                             progress=Progress())
     print(f"wrote {args.out}: {d.episodes} episodes of {d.horizon} moves ({int(d.success.sum())} successful, "
           f"{int(d.usable.sum())} usable), {d.references.shape[0]} cost references")
     return 0
@@ -427,6 +438,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--demonstration", default=None, help="open-loop, closed-loop (default), a built-in name or file")
     c.add_argument("--scene", default=None)
     c.add_argument("--out", default="demonstration_cost.npz")
+    c.add_argument("--resume", action="store_true", help="continue an interrupted run: the runs in its journal "
+                   "(OUT without .npz, plus .episodes.jsonl; their trajectories beside it) are not run again")
     _executor_options(c)
     c.set_defaults(func=cmd_cost)
     b = sub.add_parser("benchmark", help="success of policies over a condition set (thesis Table 3.1)")
@@ -439,6 +452,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--out", default="benchmark-results", help="folder for the JSON, CSV and table files")
     b.add_argument("--keep", action="store_true", help="also write each episode's trajectory (.npz, for lacectl "
                    "replay) into OUT/<policy>-stage<S>-<conditions>-trajectories/")
+    b.add_argument("--resume", action="store_true", help="continue an interrupted benchmark: the episodes in its "
+                   "journal, OUT/<policy>-stage<S>-<conditions>.episodes.jsonl, are not run again")
     _executor_options(b)
     b.set_defaults(func=cmd_benchmark)
     r = sub.add_parser("replay", help="a saved trajectory as a 3-D replay: one self-contained HTML file (meshcat)")
@@ -476,7 +491,8 @@ def build_parser() -> argparse.ArgumentParser:
     ds.add_argument("--cost-samples", type=_count(0), default=30, help="sampled conditions for the cost's references")
     ds.add_argument("--backend", default=None, help=BACKEND_HELP)
     ds.add_argument("--scene", default=None)
-    ds.add_argument("--out", default="ais-dataset.npz", help="the dataset file; rerun to resume")
+    ds.add_argument("--out", default="ais-dataset.npz", help="the dataset file; rerun to resume (the "
+                    "episodes so far are in OUT.episodes.jsonl)")
     _executor_options(ds)
     ds.set_defaults(func=cmd_dataset)
     tr = sub.add_parser("train", help="train the AIS model on n-step losses (thesis 5.5, Appendix A)")
@@ -512,10 +528,46 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _interruptible(func, args) -> int:
+    """Run a command so that SIGINT and SIGTERM end it with one line, not a traceback: what it kept and how to
+    continue (Interrupted.kept), exit status 128 + the signal's number (130 for Ctrl-C, 143 for SIGTERM)."""
+    if threading.current_thread() is not threading.main_thread():
+        return func(args)
+
+    def stop(signum, frame):
+        for s in (signal.SIGINT, signal.SIGTERM):       # once: the run now closes its workers and files
+            signal.signal(s, signal.SIG_IGN)
+        raise Interrupted(signum=signum)
+    old = {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        return func(args)
+    except KeyboardInterrupt as e:
+        signum = getattr(e, "signum", signal.SIGINT)
+        kept = getattr(e, "kept", "") or (f"what it checkpointed in {args.out} is kept; continue with the same command "
+                                          f"and --resume" if getattr(args, "resume", None) is not None else
+                                          "nothing was kept")
+        print(f"lacectl: interrupted ({signal.Signals(signum).name}): {kept}", file=sys.stderr)
+        return 128 + signum
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, handler)
+
+
+@contextmanager
+def _resumable(how: str):
+    """An interrupted run's line says how to continue it: the same command with `how` (e.g. '--resume')."""
+    try:
+        yield
+    except Interrupted as e:
+        if not e.kept:
+            raise
+        raise interrupted(e, f"{e.kept}; continue with the same command{' and ' + how if how else ''}") from None
+
+
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        return args.func(args)
+        return _interruptible(args.func, args)
     except LacectlError as e:      # bad input; anything else is a bug and keeps its traceback
         print(f"lacectl: error: {e}", file=sys.stderr)
         return 2

@@ -9,6 +9,7 @@ from lacectl.ais.model import AISModel, ModelConfig, nstep_losses
 from lacectl.ais.training import TrainConfig, Trainer, load_trained, nstep_errors
 from lacectl.task.cost import DemonstrationCost
 from lacectl.run.executors import SerialExecutor
+from lacectl.run.journal import read_journal
 
 TINY = ModelConfig(obs_dim=4, act_dim=2, horizon=3, latent=4, hidden=[8])
 
@@ -118,15 +119,16 @@ def test_checkpoints_round_trip_and_training_resumes_exactly(tmp_path):
 
 def test_resumed_dataset_generation_equals_an_uninterrupted_one(system, tmp_path):
     cost = DemonstrationCost.shipped("pybullet", 1)
-    opts = dict(demonstration="pybullet-open-loop", episodes=3, seed=5, cost=cost, chunk=2,
+    opts = dict(demonstration="pybullet-open-loop", episodes=3, seed=5, cost=cost,
                 executor=SerialExecutor(system=system))
     whole = generate_dataset(tmp_path / "whole.npz", **opts)
 
     def killed(done, *a):
-        raise KeyboardInterrupt
-    with pytest.raises(KeyboardInterrupt):
+        if done == 2:
+            raise KeyboardInterrupt
+    with pytest.raises(KeyboardInterrupt, match="kept 2 of 3 episodes"):     # each episode kept as it finished
         generate_dataset(tmp_path / "cut.npz", **opts, progress=killed)
-    assert AISDataset.load(tmp_path / "cut.npz.partial.npz").episodes == 2
+    assert len(read_journal(tmp_path / "cut.npz.episodes.jsonl")[1]) == 2
     resumed = generate_dataset(tmp_path / "cut.npz", **opts)
     for k in ("y", "u", "c", "success", "references"):
         assert np.array_equal(getattr(resumed, k), getattr(whole, k), equal_nan=True), k

@@ -11,7 +11,7 @@ cost references travel inside the file, so a dataset is self-contained.
 from __future__ import annotations
 
 import json
-import time
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,6 +22,7 @@ from lacectl.task.conditions import sample_conditions
 from lacectl.sim.spec import ACT_DIM, OBS_DIM
 from lacectl.task.cost import DemonstrationCost
 from lacectl.run.executors import Job, make_executor
+from lacectl.run.journal import RunLock
 
 FORMAT = "lacectl-ais-dataset-1"
 
@@ -61,10 +62,14 @@ class AISDataset:
                 "test": np.sort(idx[n_train + n_val:])}
 
     def save(self, path) -> None:
+        """Write the dataset whole (to a temporary file, fsynced, then renamed): a kill never leaves half a file."""
         path = Path(path)
         tmp = path.with_name(path.name + ".tmp.npz")
-        np.savez_compressed(tmp, y=self.y, u=self.u, c=self.c, success=self.success,
-                            references=self.references, meta=json.dumps(self.meta))
+        with open(tmp, "wb") as f:
+            np.savez_compressed(f, y=self.y, u=self.u, c=self.c, success=self.success,
+                                references=self.references, meta=json.dumps(self.meta))
+            f.flush()
+            os.fsync(f.fileno())
         tmp.replace(path)
 
     @classmethod
@@ -102,14 +107,19 @@ class AISDataset:
 def generate_dataset(out, demonstration=None, *, stage=1, episodes: int = 400,
                      seed: int = 0, action_range: float = 0.01, cost: DemonstrationCost | None = None,
                      cost_samples: int = 30, cost_seed: int = 20210603, executor="process", workers=None,
-                     backend: str | None = None, scene=None, address=None, chunk: int = 20,
-                     progress=None) -> AISDataset:
-    """Generate (or resume) the dataset at `out`; chunks of `chunk` episodes are saved as they finish.
+                     backend: str | None = None, scene=None, address=None, progress=None) -> AISDataset:
+    """Generate (or resume) the dataset at `out`, keeping each episode as it finishes.
+
+    The cost's references go to `<out>.partial.npz` first, then each episode, as it finishes, to the journal
+    `<out>.episodes.jsonl` (lacectl.run.journal: a line each, fsynced, kept through a kill); the same call again
+    continues from them (a journal of other arguments is refused), and a finished dataset is `out` alone. While
+    it runs, `<out>.lock` keeps a second generation of the same `out` from starting. Stopped by SIGINT/SIGTERM,
+    it raises Interrupted saying what it kept.
 
     demonstration: an open-loop one, by default the backend's stage 1 in 7 sparse moves. backend:
     default the one the demonstration, executor or cost records (and a resumed file must agree)."""
     from lacectl.controllers.demonstration import resolve_demonstration
-    from lacectl.run.evaluation import build_demonstration_cost, recorded_backends, run_jobs
+    from lacectl.run.evaluation import EpisodeLog, build_demonstration_cost, fingerprint, recorded_backends, run_jobs
     out = Path(out)
     demo, backend = resolve_demonstration(demonstration or "open-loop-sparse7", backend,
                                           **recorded_backends(executor, cost))
@@ -124,43 +134,48 @@ def generate_dataset(out, demonstration=None, *, stage=1, episodes: int = 400,
     want = {"format": FORMAT, "demonstration": demo.name, "demonstration_vector": policy.vector.tolist(),
             "stage": str(stage), "horizon": T, "seed": seed, "action_range": action_range, "backend": backend,
             "episodes_requested": int(episodes), "cost_samples": cost_samples, "cost_seed": cost_seed}
-    partial = out.with_name(out.name + ".partial.npz")
-    owned = isinstance(executor, str)
-    ex = make_executor(executor, workers, backend, scene, address) if owned else executor
-    try:
-        if partial.exists() or out.exists():
-            done = AISDataset.load(partial if partial.exists() else out,
-                                   {k: v for k, v in want.items() if k != "episodes_requested"})
-            cost = done.cost
-            if done.episodes >= episodes:
-                return done
-        else:
-            if cost is None:
-                from lacectl.sim.inputs import InitialCondition
-                conds = [InitialCondition.nominal()] + sample_conditions(cost_samples, cost_seed, "cost")
-                cost = build_demonstration_cost(demo, conds, stage, executor=ex, backend=backend)
-            if cost.horizon != T + 1:
-                raise ConfigError(f"cost horizon {cost.horizon} does not fit {T} moves ({T + 1} observations)")
-            done = AISDataset(np.zeros((0, T + 1, OBS_DIM)), np.zeros((0, T, ACT_DIM)), np.zeros((0, T + 1)),
-                              np.zeros(0, bool), cost.references, {**want, "cost_meta": cost.meta, "episodes": 0})
-        conds = sample_conditions(episodes, seed, "ais")
-        t0 = time.perf_counter()
-        lo, hi = policy.bounds
-        while done.episodes < episodes:
-            start = done.episodes
-            batch = []
-            for i in range(start, min(start + chunk, episodes)):
+    partial, journal = (out.with_name(out.name + s) for s in (".partial.npz", ".episodes.jsonl"))
+    with RunLock(out.with_name(out.name + ".lock"), f"dataset {out}"):
+        owned = isinstance(executor, str)
+        ex = make_executor(executor, workers, backend, scene, address) if owned else executor
+        try:
+            if partial.exists() or out.exists():
+                done = AISDataset.load(partial if partial.exists() else out,
+                                       {k: v for k, v in want.items() if k != "episodes_requested"})
+                cost = done.cost
+                if done.episodes >= episodes:
+                    return done
+            else:
+                if cost is None:
+                    from lacectl.sim.inputs import InitialCondition
+                    conds = [InitialCondition.nominal()] + sample_conditions(cost_samples, cost_seed, "cost")
+                    cost = build_demonstration_cost(demo, conds, stage, executor=ex, backend=backend)
+                if cost.horizon != T + 1:
+                    raise ConfigError(f"cost horizon {cost.horizon} does not fit {T} moves ({T + 1} observations)")
+                done = AISDataset(np.zeros((0, T + 1, OBS_DIM)), np.zeros((0, T, ACT_DIM)), np.zeros((0, T + 1)),
+                                  np.zeros(0, bool), cost.references, {**want, "cost_meta": cost.meta, "episodes": 0})
+                done.save(partial)                        # the references, before any episode runs
+            conds = sample_conditions(episodes, seed, "ais")
+            lo, hi = policy.bounds
+            jobs = []
+            for i in range(done.episodes, episodes):
                 noise = np.random.default_rng([seed, i]).uniform(-action_range, action_range, policy.vector.size)
-                batch.append(Job(i, policy.with_vector(np.clip(policy.vector + noise, lo, hi)), conds[i],
-                                 demo.task(stage)))
-            trajs: dict = {}
-            results = run_jobs(ex, batch, None, None, trajs)
+                jobs.append(Job(i, policy.with_vector(np.clip(policy.vector + noise, lo, hi)), conds[i],
+                                demo.task(stage)))
+            start, succeeded = done.episodes, int(done.success.sum())
+            run = {"dataset": {k: v for k, v in want.items() if k != "episodes_requested"},
+                   "references": fingerprint(done.references)}
+            log = EpisodeLog(journal, run, episodes, resume=True, extra=lambda traj: {"y": traj.y.tolist()})
+            try:
+                results = run_jobs(ex, jobs, None, progress and (lambda n, _, s, t: progress(
+                    start + n, episodes, succeeded + s, t)), None, log)
+            finally:
+                log.close()
             ys, us, cs = [], [], []
-            for e, r in zip(batch, results):
+            for e in jobs:
                 y = np.full((T + 1, OBS_DIM), np.nan)
-                traj = trajs.get(e.index)
-                if traj is not None:
-                    obs = traj.y
+                if e.index in log.extras:
+                    obs = np.array(log.extras[e.index]["y"], dtype=float)
                     y[:len(obs)] = obs
                 ys.append(y)
                 us.append(e.policy.params.reshape(T, ACT_DIM))
@@ -168,14 +183,11 @@ def generate_dataset(out, demonstration=None, *, stage=1, episodes: int = 400,
             done = AISDataset(np.concatenate([done.y, ys]), np.concatenate([done.u, us]),
                               np.concatenate([done.c, cs]),
                               np.concatenate([done.success, [r.succeeded for r in results]]), done.references,
-                              {**done.meta, "episodes": done.episodes + len(batch)})
-            done.save(partial)
-            if progress:
-                progress(done.episodes, episodes, int(done.success.sum()), time.perf_counter() - t0)
-        done.meta["episodes_requested"] = int(episodes)
-        done.save(out)
-        partial.unlink(missing_ok=True)
-        return done
-    finally:
-        if owned:
-            ex.close()
+                              {**done.meta, "episodes": episodes, "episodes_requested": int(episodes)})
+            done.save(out)
+            partial.unlink(missing_ok=True)
+            journal.unlink(missing_ok=True)
+            return done
+        finally:
+            if owned:
+                ex.close()

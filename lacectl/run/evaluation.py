@@ -7,9 +7,12 @@ come back whichever executor and worker count ran them.
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
+import os
 import re
 import time
+from urllib.parse import quote
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -19,6 +22,8 @@ from lacectl.controllers.demonstration import Demonstration, resolve_demonstrati
 from lacectl.errors import ConfigError, FileFormatError
 from lacectl.files import read_json, require_keys
 from lacectl.run.executors import Job, make_executor
+from lacectl.run.journal import Journal, interrupted
+from lacectl.run.trajectory import Trajectory
 from lacectl.sim.backends import agreed_backend
 from lacectl.task.conditions import resolve_conditions
 from lacectl.task.cost import DIVERGED_COST, DemonstrationCost
@@ -145,12 +150,7 @@ class Results:
             raise FileFormatError(f"results {path}: expected a JSON object with 'summary' and 'episodes'")
         require_keys(data, ("summary", "episodes"), path, "results")
         s = data["summary"]
-        try:
-            eps = [EpisodeResult(**{"total_cost": None, **e,        # results from before total costs were kept
-                                    "success": {int(k): v for k, v in e["success"].items()}})
-                   for e in data["episodes"]]
-        except (TypeError, KeyError, ValueError, AttributeError) as e:
-            raise FileFormatError(f"results {path}: not lacectl evaluation results ({type(e).__name__}: {e})") from e
+        eps = [_episode(e, path, "results") for e in data["episodes"]]
         return cls(s["policy"], s["kind"], s["stage"], s["conditions"], s["backend"], s["executor"],
                    s["workers"], s["wall_time_s"], eps)
 
@@ -167,6 +167,127 @@ def _jsonable(d: dict) -> dict:
     return d
 
 
+def _episode(d, path, what: str) -> EpisodeResult:
+    """An EpisodeResult from its JSON form (_jsonable's), or a FileFormatError naming the file."""
+    try:
+        return EpisodeResult(**{"total_cost": None, **d,        # results from before total costs were kept
+                                "success": {int(k): v for k, v in d["success"].items()}})
+    except (TypeError, KeyError, ValueError, AttributeError) as e:
+        raise FileFormatError(f"{what} {path}: not lacectl evaluation results ({type(e).__name__}: {e})") from e
+
+
+def results_name(policy: str, stage, conditions: str) -> str:
+    """The file name (no suffix) of a policy's results: '<policy>-stage<S>-<set>', one name per run.
+
+    The set, from the label resolve_conditions gives it: 'benchmark' / 'heldout' as they are, 'benchmark[:N]'
+    as 'benchmarkN', 'sample-SEED[:N]' (from 'sample:N:SEED') as 'sample-N-SEED', anything else (a file's stem)
+    as 'file-<stem>'. Characters other than letters, digits, '-' and '_' are %-escaped, here and in the
+    policy's name (a name from a file never makes a path), so two different runs never share a name."""
+    label = str(conditions)
+    m = re.fullmatch(r"benchmark\[:(\d+)\]", label) or re.fullmatch(r"sample-(-?\d+)\[:(\d+)\]", label)
+    if label in ("benchmark", "heldout"):
+        name = label
+    elif m and m.re.pattern.startswith("benchmark"):
+        name = f"benchmark{m[1]}"
+    elif m:
+        name = f"sample-{m[2]}-{m[1]}"
+    else:
+        name = f"file-{label}"
+    return f"{_safe(policy)}-stage{_safe(stage)}-{_safe(name)}"
+
+
+def _safe(text) -> str:
+    """`text` as a file name's part: letters, digits, '-' and '_' kept, anything else %XX (one-to-one; no '/'
+    and no '.', so no path and no suffix)."""
+    return quote(str(text), safe="-_").replace(".", "%2E")
+
+
+JOURNAL = ".episodes.jsonl"          # <stem>.episodes.jsonl: the episodes as they finish
+JOURNAL_FORMAT = "lacectl-episodes-1"
+
+
+def journal_paths(stem) -> tuple[Path, Path]:
+    """The journal of a run whose results are `stem`.json, and the folder its kept trajectories go into."""
+    stem = Path(stem)
+    return stem.with_name(stem.name + JOURNAL), stem.with_name(stem.name + "-trajectories")
+
+
+def remove_journal(stem) -> None:
+    """Remove the journal of a finished run whose results are elsewhere now (a cost file), and its trajectories."""
+    path, folder = journal_paths(stem)
+    path.unlink(missing_ok=True)
+    for f in folder.glob("episode-*.npz"):
+        f.unlink()
+    if folder.is_dir() and not any(folder.iterdir()):
+        folder.rmdir()
+
+
+def fingerprint(value) -> str:
+    """A short fingerprint of plain data and arrays (what a journal's header compares, not what it stores)."""
+    h = hashlib.sha256()
+
+    def feed(v):
+        if isinstance(v, np.ndarray):
+            h.update(f"array{v.shape}{v.dtype.str}".encode())
+            h.update(np.ascontiguousarray(v).tobytes())
+        elif isinstance(v, (list, tuple)):
+            h.update(f"list{len(v)}".encode())
+            for x in v:
+                feed(x)
+        else:
+            h.update(repr(v).encode() + b";")
+    feed(value)
+    return h.hexdigest()[:16]
+
+
+class EpisodeLog:
+    """Episodes' journal (lacectl.run.journal), as run_jobs keeps it: each EpisodeResult as one line as its episode
+    finishes, with `extra(trajectory)` (plain data, e.g. a dataset's observations) where given, and where `folder`
+    is given, its trajectory as a file there first (written whole, then renamed). A run that is stopped, even
+    killed, keeps every finished episode; resumed, it runs only the others, to the same results. `run` says
+    which run it is (a resumed one must match); `total` episodes finish it."""
+
+    def __init__(self, path, run: dict, total: int, *, resume: bool, folder=None, extra=None):
+        self.folder = Path(folder) if folder is not None else None
+        self.extra = extra
+        self.journal = Journal(path, {"format": JOURNAL_FORMAT, **run}, resume=resume,
+                               finished=lambda rs: len({r.get("result", {}).get("index") for r in rs}) >= total,
+                               what="episode journal")
+        self.path = self.journal.path
+        self.done: dict[int, EpisodeResult] = {}
+        self.files: dict[int, Path] = {}
+        self.extras: dict[int, object] = {}
+        for r in self.journal.records:
+            e = _episode(r.get("result"), self.path, "episode journal")
+            self.done[e.index] = e
+            if "trajectory" in r and self.folder is not None:
+                self.files[e.index] = self.folder / r["trajectory"]
+            if "extra" in r:
+                self.extras[e.index] = r["extra"]
+
+    def add(self, result: EpisodeResult, trajectory=None) -> None:
+        record = {"result": _jsonable(asdict(result))}
+        if self.extra is not None and trajectory is not None:
+            record["extra"] = self.extras[result.index] = self.extra(trajectory)
+        if self.folder is not None and trajectory is not None:
+            path = self.folder / f"episode-{result.index:03d}.npz"
+            tmp = trajectory.save(path.with_name(path.stem + ".tmp.npz"))
+            with open(tmp, "rb") as f:
+                os.fsync(f.fileno())
+            os.replace(tmp, path)
+            record["trajectory"] = path.name
+            self.files[result.index] = path
+        self.journal.append(record)
+        self.done[result.index] = result
+
+    def trajectory(self, index: int):
+        """The kept trajectory of a finished episode (None where none was kept)."""
+        return Trajectory.load(self.files[index]) if index in self.files else None
+
+    def close(self) -> None:
+        self.journal.close()
+
+
 def recorded_backends(executor, cost) -> dict:
     """The backends an executor object and a DemonstrationCost record ('' where they record none), for
     agreed_backend / resolve_demonstration."""
@@ -177,7 +298,7 @@ def recorded_backends(executor, cost) -> dict:
 def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = None, executor="process",
              workers=None, backend: str | None = None, scene=None, address=None, cost="default",
              keep_trajectories: bool = False, frame_every: float | None = None, progress=None,
-             name: str | None = None) -> Results:
+             name: str | None = None, journal=None, resume: bool = False) -> Results:
     """Run `policy` from every condition and collect the results.
 
     policy: a Demonstration, 'open-loop' / 'closed-loop', a demonstration file (run through `stage`),
@@ -189,6 +310,10 @@ def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = Non
     keep_trajectories: keep each episode's Trajectory (Results.trajectories), with the poses between moves every
     `frame_every` sim seconds where given (for a replay). progress(done, total, successes, elapsed_s) is called
     per episode.
+    journal: a results stem (journal_paths): each episode is written to `<stem>.episodes.jsonl` as it finishes
+    (its trajectory, if kept, to `<stem>-trajectories/`), so an interrupted evaluation keeps what finished;
+    `resume` continues that journal's evaluation (refused where it was another), running only the episodes it
+    lacks. Without `resume`, the journal of an unfinished evaluation is refused, a finished one's replaced.
     """
     recorded = recorded_backends(executor, cost)
     if isinstance(policy, (Demonstration, str)):
@@ -210,9 +335,22 @@ def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = Non
     ex = make_executor(executor, workers, backend, scene, address) if owned else executor
     t0 = time.perf_counter()
     trajectories = {} if keep_trajectories else None
+    log = None
     try:
-        results = run_jobs(ex, jobs, cost, progress, trajectories)
+        if journal is not None:
+            path, folder = journal_paths(journal)
+            run = {"policy": name or label, "kind": kind,
+                   "policy_digest": fingerprint(getattr(pol, "vector", type(pol).__name__)),
+                   "stage": str(stage), "stage_ends": fingerprint(list(task.stage_ends)), "conditions": set_name,
+                   "conditions_digest": fingerprint([c.offsets for c in conds]), "backend": backend,
+                   "scene_digest": fingerprint(getattr(getattr(ex, "scene", None), "to_yaml", lambda: None)()),
+                   "cost_digest": fingerprint(None if cost is None else cost.references),
+                   "trajectories": [keep_trajectories, frame_every if keep_trajectories else None]}
+            log = EpisodeLog(path, run, len(jobs), resume=resume, folder=folder if keep_trajectories else None)
+        results = run_jobs(ex, jobs, cost, progress, trajectories, log)
     finally:
+        if log is not None:
+            log.close()
         if owned:
             ex.close()
     return Results(name or label, kind, str(stage), set_name, backend, ex.name, ex.workers,
@@ -220,18 +358,33 @@ def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = Non
 
 
 def run_jobs(executor, jobs: list[Job], cost=None, progress=None,
-             trajectories: dict | None = None) -> list[EpisodeResult]:
+             trajectories: dict | None = None, journal: EpisodeLog | None = None) -> list[EpisodeResult]:
     """Run any batch of jobs (each its own policy, condition and task) on an executor, results in job order;
-    `cost` scores each episode, `trajectories` (a dict) collects them by job index."""
+    `cost` scores each episode, `trajectories` (a dict) collects them by job index. With a `journal`, each result
+    is written to it as it comes, and the jobs it already holds are not run again (their results come from it);
+    stopped by SIGINT/SIGTERM, it raises Interrupted saying how many it kept, and where."""
     t0 = time.perf_counter()
     out: dict[int, EpisodeResult] = {}
     by_index = {j.index: j for j in jobs}
-    for index, o in executor.run(jobs):
-        out[index] = _result(by_index[index], o, cost)
-        if trajectories is not None and o.trajectory is not None:
-            trajectories[index] = o.trajectory
-        if progress:
-            progress(len(out), len(jobs), sum(r.succeeded for r in out.values()), time.perf_counter() - t0)
+    for j in jobs if journal is not None else ():
+        if j.index in journal.done:
+            out[j.index] = journal.done[j.index]
+            if trajectories is not None and j.index in journal.files:
+                trajectories[j.index] = journal.trajectory(j.index)
+    todo = [j for j in jobs if j.index not in out]
+    try:
+        for index, o in executor.run(todo) if todo else ():
+            out[index] = _result(by_index[index], o, cost)
+            if journal is not None:
+                journal.add(out[index], o.trajectory)
+            if trajectories is not None and o.trajectory is not None:
+                trajectories[index] = o.trajectory
+            if progress:
+                progress(len(out), len(jobs), sum(r.succeeded for r in out.values()), time.perf_counter() - t0)
+    except KeyboardInterrupt as e:
+        if journal is None:
+            raise
+        raise interrupted(e, f"kept {len(out)} of {len(jobs)} episodes in {journal.path}") from None
     return [out[j.index] for j in jobs]
 
 

@@ -9,7 +9,9 @@ builds the scene in a new client once a world has run), so results do not
 depend on which worker ran what.
 
 A worker that fails to build its system (a bad scene value, an unknown engine
-setting) makes `run` raise that error itself. A worker that dies mid-episode
+setting) makes `run` raise that error itself. Worker processes ignore SIGINT
+(a Ctrl-C reaches the whole process group): the parent alone is interrupted,
+and its close() ends the workers, those mid-episode at once. A worker that dies mid-episode
 is replaced and its job retried; a job that kills its worker more than
 `max_retries` times comes back as an error, and every other job's result is
 kept.
@@ -19,9 +21,12 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import pickle
+import signal
+import sys
 import time
 import traceback
 from collections import deque
+from contextlib import contextmanager
 from dataclasses import dataclass
 from multiprocessing.connection import wait
 from typing import Iterator, Protocol
@@ -123,6 +128,7 @@ class SerialExecutor:
         if system is None and not backend:
             raise ConfigError("SerialExecutor: give a backend (e.g. 'pybullet', 'mujoco') or a system")
         self.backend = system.info.backend if system is not None else backend
+        self.scene = system.scene if system is not None else scene or SceneConfig()   # what its systems are built from
         self._spec = (self.backend, scene.to_dict() if scene else None)
         self._runner = _EpisodeRunner(*self._spec, system=system) if system is not None else None
 
@@ -143,6 +149,7 @@ class SerialExecutor:
 
 
 def _process_main(conn, backend, scene):
+    signal.signal(signal.SIGINT, signal.SIG_IGN)      # the parent handles Ctrl-C, and ends this worker
     try:
         runner = _EpisodeRunner(backend, scene)
     except Exception as e:      # sent to the parent, which raises it: no traceback here
@@ -159,14 +166,36 @@ def _process_main(conn, backend, scene):
             return
         if job is None:
             return
-        conn.send(runner.run(job))
+        out = runner.run(job)
+        try:
+            conn.send(out)
+        except OSError:           # the parent is gone (killed): nobody to tell
+            return
+
+
+@contextmanager
+def _main_module_startable():
+    """A spawned worker re-runs the main script from its file; a script piped in (`python - < x.py`) has
+    __file__ '<stdin>', which it cannot (CPython 3.11 tries and dies). Hide such a name while a worker starts,
+    so it starts as it does for `python -c`: without re-running the script."""
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    phantom = path is not None and not os.path.isfile(path)
+    if phantom:
+        del main.__file__
+    try:
+        yield
+    finally:
+        if phantom:
+            main.__file__ = path
 
 
 class _Process:
     def __init__(self, ctx, backend, scene):
         self.conn, child = ctx.Pipe()
         self.process = ctx.Process(target=_process_main, args=(child, backend, scene), daemon=True)
-        self.process.start()
+        with _main_module_startable():
+            self.process.start()
         child.close()
         self.ready = False
         self.job = None
@@ -181,6 +210,7 @@ class ProcessExecutor(SerialExecutor):
         _require_backend(backend, "ProcessExecutor")
         self.workers = _check_workers(workers)
         self.backend = backend
+        self.scene = scene or SceneConfig()
         self.max_retries = int(max_retries)
         self._spec = (backend, scene.to_dict() if scene else None)
         self._ctx = mp.get_context("spawn")
@@ -230,7 +260,11 @@ class ProcessExecutor(SerialExecutor):
                             yield lost.index, out
 
     def close(self):
+        """End every worker: an idle one when told to, one mid-episode (run was interrupted) at once."""
         for w in self._pool:
+            if w.job is not None:
+                w.process.terminate()
+                continue
             try:
                 w.conn.send(None)
             except OSError:
@@ -302,6 +336,7 @@ class RayExecutor(SerialExecutor):
                                   f"({type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''})") from e
         self.workers = _check_workers(workers) if workers or not address else int(ray.cluster_resources()["CPU"])
         self.backend = backend
+        self.scene = scene or SceneConfig()
         self.max_retries = int(max_retries)
         self._spec = (backend, scene.to_dict() if scene else None)
         self._actor_class = ray.remote(num_cpus=1)(_RayRunner)
