@@ -1,5 +1,6 @@
 import math
 
+import numpy as np
 import pytest
 
 from lacectl import ConfigError, SceneConfig
@@ -52,3 +53,34 @@ def test_malformed_yaml_is_a_file_format_error(tmp_path):
     path.write_text("lace: {radius: [0.01\n")
     with pytest.raises(FileFormatError, match="bad.yaml: malformed YAML at line 2"):
         SceneConfig.from_yaml(path)
+
+
+def test_numbers_written_with_an_exponent_are_numbers(tmp_path):
+    """YAML 1.1 (PyYAML's) reads 5e-4 and 1.0e4 as strings; lacectl reads them as the numbers they are."""
+    path = tmp_path / "scene.yaml"
+    path.write_text("sim: {timestep: 5e-4}\ncontroller: {kp: 1.0e4, update_period: 5E-3, kd: +2e2}\n")
+    s = SceneConfig.from_yaml(path)
+    assert s.sim.timestep == 0.0005 and s.controller.kp == 10000.0 and s.controller.update_period == 0.005
+    assert s.controller.kd == 200.0
+
+
+def test_a_string_that_reads_like_an_exponent_stays_a_string(tmp_path):
+    """Quoted in a file, or written by lacectl, a string such as '1e3' comes back a string."""
+    from lacectl.controllers.demonstration import Demonstration
+    from lacectl.controllers.policies import OpenLoopPolicy
+    demo = Demonstration("1e3", OpenLoopPolicy(np.zeros((1, 2, 4)), ["2e5"]), [1], description="5e-4")
+    demo.save(tmp_path / "demo.yaml")
+    back = Demonstration.load(str(tmp_path / "demo.yaml"))
+    assert back.name == "1e3" and back.full_policy.move_names == ["2e5"] and back.description == "5e-4"
+    path = tmp_path / "scene.yaml"
+    path.write_text("backend: {drake: {discrete_contact_approximation: '1e3'}}\n")
+    assert SceneConfig.from_yaml(path).backend["drake"]["discrete_contact_approximation"] == "1e3"
+
+
+def test_a_lace_too_short_for_its_keypoints_names_the_fields(tmp_path):
+    path = tmp_path / "short.yaml"
+    path.write_text("lace: {link_lengths: [0.021, 0.021, 0.021, 0.021, 0.021, 0.021, 0.021, 0.021, 0.021, 0.021]}\n")
+    with pytest.raises(ConfigError) as e:
+        SceneConfig.from_yaml(path)
+    assert (f"scene {path}: scene.lace.link_lengths: two laces of 0.210 m and the connector's 0.120 m "
+            f"(2 x scene.lace.anchor_y) are 0.540 m, shorter than the 2.700 m the 55 keypoints span") in str(e.value)

@@ -12,15 +12,24 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from lacectl.errors import ConfigError, FileFormatError, LacectlError
+from lacectl.files import read_yaml, yaml_text
 from lacectl.controllers.policies import ClosedLoopPolicy, OpenLoopPolicy, ParametricPolicy
 from lacectl.sim.backends import agreed_backend
 from lacectl.task.task import STAGES, Task
 
 KINDS = {"open-loop": OpenLoopPolicy, "closed-loop": ClosedLoopPolicy}
 ALIASES = ("open-loop", "closed-loop", "open-loop-sparse7")   # a backend's own: "<backend>-open-loop", ...
+# moves a demonstration may have: the shipped ones have 7 to 15, and 1000 at the default 8 s limit are over two hours
+# of sim time an episode; a file's moves are counted before any is read (50 000 took 206 s to read with PyYAML's
+# loader, 23 s with libyaml's, on a loaded two-core machine)
+MAX_MOVES = 1000
+
+
+def _check_length(n: int, what: str) -> None:
+    if n > MAX_MOVES:
+        raise ConfigError(f"{what}: {n} moves; at most {MAX_MOVES} (lacectl.controllers.demonstration.MAX_MOVES)")
 
 
 def _named(name: str) -> Path:
@@ -54,6 +63,7 @@ class Demonstration:
 
     def __post_init__(self):
         n = len(self.full_policy)
+        _check_length(n, f"demonstration {self.name!r}")
         if n != len(self.stages):
             raise ConfigError(f"demonstration {self.name!r}: {n} moves but {len(self.stages)} stages")
         for i, (a, b) in enumerate(zip(self.stages, self.stages[1:])):
@@ -76,8 +86,9 @@ class Demonstration:
         if not path.exists():
             raise FileFormatError(f"demonstration {name_or_path!r}: no such file or built-in; "
                                     f"built-ins: {builtin_demonstrations()}")
-        from lacectl.files import read_yaml
         data = read_yaml(path, "demonstration")
+        if isinstance(data.get("moves"), list):
+            _check_length(len(data["moves"]), f"demonstration {path}")      # before any of them is read
         try:
             policy = _parse_policy(data.get("kind", "open-loop"), data["moves"])
             stages = [int(m["stage"]) for m in data["moves"]]
@@ -96,7 +107,7 @@ class Demonstration:
             moves.append({"name": self.full_policy.move_names[i], "stage": stage, "left": left, "right": right})
         data = {"name": self.name, "kind": self.kind, "backend": self.backend,
                 "description": self.description, "moves": moves}
-        Path(path).write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=120))
+        Path(path).write_text(yaml_text(data, sort_keys=False, default_flow_style=None, width=120))
 
     def with_policy(self, policy: ParametricPolicy, name: str | None = None,
                     description: str | None = None) -> "Demonstration":

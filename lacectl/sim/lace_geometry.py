@@ -26,8 +26,10 @@ class LaceGeometry:
         self.total_length = 2 * self.lace_length + self.connector_length
         span = (N_KEYPOINTS - 1) * KEYPOINT_SPACING
         if span > self.total_length:
-            raise ConfigError(f"lace too short for {N_KEYPOINTS} keypoints at {KEYPOINT_SPACING} m: "
-                             f"total length {self.total_length:.3f} m < {span:.3f} m")
+            raise ConfigError(f"scene.lace.link_lengths: two laces of {self.lace_length:.3f} m and the connector's "
+                              f"{self.connector_length:.3f} m (2 x scene.lace.anchor_y) are {self.total_length:.3f} m, "
+                              f"shorter than the {span:.3f} m the {N_KEYPOINTS} keypoints span ({KEYPOINT_SPACING} m "
+                              f"apart); lengthen the links or add some")
         start = 0.5 * (self.total_length - span)
         # whole-lace arc length of each keypoint, measured from the left tip
         self.keypoint_u = start + KEYPOINT_SPACING * np.arange(N_KEYPOINTS)

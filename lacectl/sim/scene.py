@@ -12,28 +12,53 @@ import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import yaml
-
 from lacectl.errors import ConfigError
+from lacectl.files import read_yaml, yaml_text
+from lacectl.sim.lace_geometry import LaceGeometry
 
+
+
+# Ranges. Every numeric setting has both ends, so that no value the scene accepts hangs a run or runs away
+# (issue 31). Each is wide enough for every shipped scene and stored result, and the reason is stated once here:
+MIN_TIMESTEP = 1e-4     # s: a fifth of the thesis's 0.5 ms, the finest any scene uses; an 8 s move is then 80 000 steps
+MAX_TIMESTEP = 0.01     # s: the bound it always had, twice the 5 ms control update the step must divide
+MAX_DURATION = 60.0     # s of sim time a move, a settle or the rest settle may last: 7.5 x the 8 s move limit
+MAX_LINKS_PER_LACE = 128    # twice the 60 links studied (benchmarks/backend_study.py) and PyBullet's 64; on Drake, the
+#                             slowest, 128 links build in 3 s and step at 42 ms (an 8 s move: 6 minutes, measured)
+REACH = 5.0             # m: every length and position; the scene is about a metre across, further is a typo
+MAX_FRICTION = 10.0     # a friction coefficient: rubber on rubber is about 1-2
+MAX_MASS = 100.0        # kg: the gripper body is 1 kg, a lace link 20 g
+MAX_GAIN = 1e9          # a PID gain bounds none of the work: an unstable one diverges and is reported as such
+MAX_FORCE = 1e6         # N (and N m): the defaults are 1e4 N and 100 N m
 
 
 def _num(default, lo=None, hi=None, lo_open=False, doc=""):
     return field(default=default, metadata={"lo": lo, "hi": hi, "lo_open": lo_open, "doc": doc})
 
 
-def _vec(default, n, lo=None, hi=None, lo_open=False, doc=""):
+def _vec(default, n, lo=None, hi=None, lo_open=False, doc="", max_n=None, count="numbers"):
+    """A tuple of `n` numbers (None: 1 to `max_n` of them, `count` saying what they are) each in [lo, hi]."""
     return field(default_factory=lambda: tuple(default),
-                 metadata={"n": n, "lo": lo, "hi": hi, "lo_open": lo_open, "doc": doc})
+                 metadata={"n": n, "max_n": max_n, "count": count, "lo": lo, "hi": hi, "lo_open": lo_open, "doc": doc})
+
+
+_LENGTH = {"lo": 0, "hi": REACH, "lo_open": True}       # a size: positive, within reach
+_POSITION = {"lo": -REACH, "hi": REACH}
+_ANGLE = {"lo": -2 * math.pi, "hi": 2 * math.pi, "doc": "rad, a turn either way"}
+_FRICTION = {"lo": 0, "hi": MAX_FRICTION}
+_MASS = {"lo": 0, "hi": MAX_MASS, "lo_open": True}
+_GAIN = {"lo": 0, "hi": MAX_GAIN}
+_FORCE = {"lo": 0, "hi": MAX_FORCE, "lo_open": True}
+_DURATION = {"lo": 0, "hi": MAX_DURATION}
 
 
 @dataclass
 class ShoeConfig:
     """The shoe: a cylinder along world x, welded to the world."""
-    radius: float = _num(0.09, 0, lo_open=True)
-    length: float = _num(0.5, 0, lo_open=True)
-    center: tuple = _vec((0.0, 0.0, 0.5), 3)
-    friction: float = _num(0.3, 0)
+    radius: float = _num(0.09, **_LENGTH)
+    length: float = _num(0.5, **_LENGTH)
+    center: tuple = _vec((0.0, 0.0, 0.5), 3, **_POSITION)
+    friction: float = _num(0.3, **_FRICTION)
 
 
 @dataclass
@@ -43,14 +68,15 @@ class LaceConfig:
     The first link is welded to the shoe top and runs horizontally outwards from
     the anchor at (0, +-anchor_y, anchor_z); the rest hang from it.
     """
-    link_lengths: tuple = _vec([0.05] * 12 + [0.10] * 7, None, 0, lo_open=True)
-    radius: float = _num(0.01, 0, lo_open=True)
-    link_mass: float = _num(0.02, 0, lo_open=True)
-    joint_damping: float = _num(0.001, 0)
+    link_lengths: tuple = _vec([0.05] * 12 + [0.10] * 7, None, **_LENGTH, max_n=MAX_LINKS_PER_LACE,
+                              count="links per lace")
+    radius: float = _num(0.01, **_LENGTH)
+    link_mass: float = _num(0.02, **_MASS)
+    joint_damping: float = _num(0.001, 0, MAX_GAIN, doc="N m s/rad")
     joint_limit: float = _num(1.0, 0, math.pi, lo_open=True, doc="rad, symmetric")
-    friction: float = _num(0.5, 0)
-    anchor_y: float = _num(0.06, 0)
-    anchor_z: float = _num(0.6)
+    friction: float = _num(0.5, **_FRICTION)
+    anchor_y: float = _num(0.06, 0, REACH)
+    anchor_z: float = _num(0.6, **_POSITION)
 
     @property
     def length(self) -> float:
@@ -60,8 +86,8 @@ class LaceConfig:
 @dataclass
 class ConnectorConfig:
     """The thin cylinder along y joining the two anchors, so the laces read as one."""
-    radius: float = _num(0.01, 0, lo_open=True)
-    friction: float = _num(0.0, 0)
+    radius: float = _num(0.01, **_LENGTH)
+    friction: float = _num(0.0, **_FRICTION)
 
 
 @dataclass
@@ -72,54 +98,58 @@ class GripperConfig:
     body's thickness. `width` is the gap between the fingers' inner faces;
     each finger carries an inward block over its last `block_size[1]` metres.
     """
-    body_size: tuple = _vec((0.146, 0.0725, 0.0495), 3, 0, lo_open=True)
-    body_mass: float = _num(1.0, 0, lo_open=True)
-    finger_size: tuple = _vec((0.016, 0.075, 0.02), 3, 0, lo_open=True)
-    finger_mass: float = _num(0.05, 0, lo_open=True)
-    block_size: tuple = _vec((0.016, 0.02, 0.02), 3, 0, lo_open=True)
-    block_inset: float = _num(0.008, 0, doc="how far each block reaches inward")
-    max_width: float = _num(0.11, 0, lo_open=True, doc="2 x 0.055 m finger travel")
-    friction: float = _num(1.0, 0)
-    left_position: tuple = _vec((0.0, -0.29, 0.5), 3)
-    left_rpy: tuple = _vec((0.14, 0.0, 0.0), 3)
-    right_position: tuple = _vec((0.0, 0.29, 0.5), 3)
-    right_rpy: tuple = _vec((3.0, 0.0, 0.0), 3)
-    start_width: float = _num(0.01, 0)
+    body_size: tuple = _vec((0.146, 0.0725, 0.0495), 3, **_LENGTH)
+    body_mass: float = _num(1.0, **_MASS)
+    finger_size: tuple = _vec((0.016, 0.075, 0.02), 3, **_LENGTH)
+    finger_mass: float = _num(0.05, **_MASS)
+    block_size: tuple = _vec((0.016, 0.02, 0.02), 3, **_LENGTH)
+    block_inset: float = _num(0.008, 0, REACH, doc="how far each block reaches inward")
+    max_width: float = _num(0.11, **{**_LENGTH, "doc": "2 x 0.055 m finger travel"})
+    friction: float = _num(1.0, **_FRICTION)
+    left_position: tuple = _vec((0.0, -0.29, 0.5), 3, **_POSITION)
+    left_rpy: tuple = _vec((0.14, 0.0, 0.0), 3, **_ANGLE)
+    right_position: tuple = _vec((0.0, 0.29, 0.5), 3, **_POSITION)
+    right_rpy: tuple = _vec((3.0, 0.0, 0.0), 3, **_ANGLE)
+    start_width: float = _num(0.01, 0, REACH)
 
 
 @dataclass
 class ControllerConfig:
     """Velocity-limited setpoint controller over a spatial-force PID (thesis 2.2)."""
-    max_speed: float = _num(0.06, 0, lo_open=True, doc="m/s on the leading axis")
-    update_period: float = _num(0.005, 0, lo_open=True, doc="s between setpoint updates")
-    max_width_step: float = _num(0.001, 0, lo_open=True, doc="m per setpoint update")
-    kp: float = _num(10000.0, 0, doc="N/m")
-    ki: float = _num(1.0, 0, doc="N/(m s)")
-    kd: float = _num(200.0, 0, doc="N s/m")
-    kp_rot: float = _num(100.0, 0, doc="N m/rad")
-    ki_rot: float = _num(0.1, 0)
-    kd_rot: float = _num(1.0, 0, doc="N m s/rad")
-    force_limit: float = _num(10000.0, 0, lo_open=True)
-    torque_limit: float = _num(100.0, 0, lo_open=True)
+    max_speed: float = _num(0.06, 0, 10.0, lo_open=True, doc="m/s on the leading axis (under sim.max_speed's "
+                            "20 m/s, past which a body has diverged)")
+    update_period: float = _num(0.005, 0, 0.1, lo_open=True, doc="s between setpoint updates (at most 20 x the "
+                                "default; at least sim.timestep)")
+    max_width_step: float = _num(0.001, 0, 0.1, lo_open=True, doc="m per setpoint update (the gripper opens 0.11 m)")
+    kp: float = _num(10000.0, **_GAIN, doc="N/m")
+    ki: float = _num(1.0, **_GAIN, doc="N/(m s)")
+    kd: float = _num(200.0, **_GAIN, doc="N s/m")
+    kp_rot: float = _num(100.0, **_GAIN, doc="N m/rad")
+    ki_rot: float = _num(0.1, **_GAIN)
+    kd_rot: float = _num(1.0, **_GAIN, doc="N m s/rad")
+    force_limit: float = _num(10000.0, **_FORCE)
+    torque_limit: float = _num(100.0, **_FORCE)
     gravity_compensation: bool = True
-    finger_force_limit: float = _num(40.0, 0, lo_open=True)
-    settle_speed: float = _num(0.02, 0, lo_open=True, doc="m/s: a move ends below this")
-    move_time_limit: float = _num(8.0, 0, lo_open=True, doc="s of sim time per move")
+    finger_force_limit: float = _num(40.0, **_FORCE)
+    settle_speed: float = _num(0.02, 0, 10.0, lo_open=True, doc="m/s: a move ends below this")
+    move_time_limit: float = _num(8.0, **{**_DURATION, "lo_open": True}, doc="s of sim time per move")
 
 
 @dataclass
 class SimConfig:
-    timestep: float = _num(0.001, 0, 0.01, lo_open=True, doc="s")
-    solver_iterations: int = _num(50, 1, 10000)
-    gravity: float = _num(-9.81)
-    settle_time: float = _num(1.5, 0, doc="s the laces settle after an initial condition is placed (damped, from "
-                              "the rest shape; undamped where rest_settle_time is 0)")
-    rest_settle_time: float = _num(3.0, 0, doc="s the nominal laces settle, damped, once when the system is built: "
-                                   "the rest shape every initial condition is placed in (0: hanging straight from "
-                                   "the anchors and swinging; with settle_time 0.5, the start before December 2026)")
-    max_speed: float = _num(20.0, 0, lo_open=True, doc="m/s above which a body has diverged")
-    max_link_gap: float = _num(0.01, 0, lo_open=True, doc="m: lace links further apart are torn")
-    max_joint_excess: float = _num(0.5, 0, lo_open=True, doc="rad past lace.joint_limit at which a lace is broken")
+    timestep: float = _num(0.001, MIN_TIMESTEP, MAX_TIMESTEP, doc="s")
+    solver_iterations: int = _num(50, 1, 10000, doc="per step: PyBullet's cost grows with it (50 by default)")
+    gravity: float = _num(-9.81, -100.0, 100.0, doc="m/s^2 along z, within 10 g")
+    settle_time: float = _num(1.5, **_DURATION, doc="s the laces settle after an initial condition is placed (damped, "
+                              "from the rest shape; undamped where rest_settle_time is 0)")
+    rest_settle_time: float = _num(3.0, **_DURATION, doc="s the nominal laces settle, damped, once when the system is "
+                                   "built: the rest shape every initial condition is placed in (0: hanging straight "
+                                   "from the anchors and swinging; with settle_time 0.5, the start before December "
+                                   "2026)")
+    max_speed: float = _num(20.0, 0, 1000.0, lo_open=True, doc="m/s above which a body has diverged")
+    max_link_gap: float = _num(0.01, 0, REACH, lo_open=True, doc="m: lace links further apart are torn")
+    max_joint_excess: float = _num(0.5, 0, 2 * math.pi, lo_open=True, doc="rad past lace.joint_limit at which a "
+                                   "lace is broken")
 
 
 @dataclass
@@ -178,7 +208,6 @@ class SceneConfig:
     @classmethod
     def from_yaml(cls, path: str | Path) -> "SceneConfig":
         """A scene file (lacectl.files.read_yaml: plain YAML only); an empty file is the defaults."""
-        from lacectl.files import read_yaml
         data = read_yaml(path, "scene", allow_empty=True)
         try:
             return cls.from_dict(data)
@@ -186,7 +215,7 @@ class SceneConfig:
             raise ConfigError(f"scene {path}: {e}") from e
 
     def to_yaml(self, path: str | Path | None = None) -> str:
-        text = yaml.safe_dump(self.to_dict(), sort_keys=False)
+        text = yaml_text(self.to_dict(), sort_keys=False)
         if path is not None:
             Path(path).write_text(text)
         return text
@@ -205,6 +234,9 @@ def _check(name: str, value, meta: dict, kind):
             raise ConfigError(f"{name} = {list(value)!r}: expected {n} numbers, got {len(value)}")
         if len(value) == 0:
             raise ConfigError(f"{name} = []: expected at least one number")
+        max_n = meta.get("max_n")
+        if max_n is not None and len(value) > max_n:
+            raise ConfigError(f"{name}: {len(value)} {meta['count']}; at most {max_n}")
         for i, v in enumerate(value):
             _check(f"{name}[{i}]", v, meta, float)
         return
@@ -254,6 +286,7 @@ def validate(scene: SceneConfig) -> None:
             raise ConfigError(f"scene.lace.link_lengths[{i}] = {length}: must exceed the lace's diameter "
                               f"{2 * la.radius} (links i and i + 2 would overlap, and only neighbours are exempt "
                               f"from collision)")
+    LaceGeometry(la)        # the 55 keypoints must fit on the laces and the connector
     g = scene.gripper
     if g.start_width > g.max_width:
         raise ConfigError(f"scene.gripper.start_width = {g.start_width}: must be <= max_width {g.max_width}")

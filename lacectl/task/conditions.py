@@ -13,22 +13,26 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from lacectl.errors import ConfigError, FileFormatError
-from lacectl.files import read_yaml, require_keys
+from lacectl.files import read_yaml, require_keys, yaml_text
 from lacectl.sim.inputs import InitialCondition
 
 TRANSLATION_RANGE = 0.02
 ROTATION_RANGE = 0.2
 NAMED_SETS = ("benchmark", "heldout")
 SET_SEEDS = {"benchmark": 20210601, "heldout": 20210602}
+# conditions a set may hold: a thousand times the benchmark's 100 (and 250 times the default dataset's 400 episodes);
+# 10^5 conditions are 10 MB of draws, and at a few seconds an episode days of runs
+MAX_CONDITIONS = 100_000
 
 
 def sample_conditions(n: int, seed: int, label: str = "sample") -> list[InitialCondition]:
     """n conditions drawn independently per lace from the thesis's ranges, from `seed`."""
     if int(n) != n or n < 0:
         raise ConfigError(f"n = {n!r}: expected a non-negative integer")
+    if n > MAX_CONDITIONS:
+        raise ConfigError(f"n = {n!r}: at most {MAX_CONDITIONS} conditions (lacectl.task.conditions.MAX_CONDITIONS)")
     rng = np.random.default_rng(seed)
     hi = np.array([TRANSLATION_RANGE] * 3 + [ROTATION_RANGE] * 3)
     draws = rng.uniform(-hi, hi, size=(int(n), 2, 6))
@@ -52,6 +56,9 @@ def load_condition_set(name_or_path: str) -> list[InitialCondition]:
                               f"of [left, right] rows of dx dy dz roll pitch yaw")
     if not rows:
         raise FileFormatError(f"condition set {path}: 'conditions' is empty; expected at least one condition")
+    if len(rows) > MAX_CONDITIONS:
+        raise FileFormatError(f"condition set {path}: {len(rows)} conditions; at most {MAX_CONDITIONS} "
+                              f"(lacectl.task.conditions.MAX_CONDITIONS)")
     try:
         return [InitialCondition(r, f"{data['name']}-{i}") for i, r in enumerate(rows)]
     except ConfigError as e:
@@ -86,6 +93,9 @@ def resolve_conditions(conditions) -> tuple[str, list[InitialCondition]]:
         if len(parts) != 3 or not parts[1].isdigit() or not parts[2].lstrip("-").isdigit() or int(parts[1]) < 1:
             raise ConfigError(f"conditions = {conditions!r}: expected 'sample:N:SEED' with N >= 1 and an integer seed")
         n, seed = int(parts[1]), int(parts[2])
+        if n > MAX_CONDITIONS:
+            raise ConfigError(f"conditions = {conditions!r}: {n} draws; at most {MAX_CONDITIONS} conditions "
+                              f"(lacectl.task.conditions.MAX_CONDITIONS)")
         return f"sample-{seed}[:{n}]", sample_conditions(n, seed)
     return Path(text).stem, load_condition_set(text)
 
@@ -101,7 +111,7 @@ def write_condition_set(path, name: str, seed: int, n: int = 100) -> Path:
     conds = sample_conditions(n, seed, name)
     data = {"name": name, "seed": seed, "format": "per lace [left, right]: dx dy dz roll pitch yaw",
             "conditions": [np.round(c.offsets, 6).tolist() for c in conds]}
-    Path(path).write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
+    Path(path).write_text(yaml_text(data, sort_keys=False, default_flow_style=None))
     return Path(path)
 
 
