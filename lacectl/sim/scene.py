@@ -28,8 +28,10 @@ MAX_LINKS_PER_LACE = 128    # twice the 60 links studied (benchmarks/backend_stu
 REACH = 5.0             # m: every length and position; the scene is about a metre across, further is a typo
 MAX_FRICTION = 10.0     # a friction coefficient: rubber on rubber is about 1-2
 MAX_MASS = 100.0        # kg: the gripper body is 1 kg, a lace link 20 g
-MAX_GAIN = 1e9          # a PID gain bounds none of the work: an unstable one diverges and is reported as such
-MAX_FORCE = 1e6         # N (and N m): the defaults are 1e4 N and 100 N m
+# a gain or a force limit bounds none of the work: an unstable PID diverges and is reported as such (tests drive it
+# there with kp 1e10 and a force limit of 1e14); these only keep the arithmetic finite
+MAX_GAIN = 1e12
+MAX_FORCE = 1e15        # N (and N m): the defaults are 1e4 N and 100 N m
 
 
 def _num(default, lo=None, hi=None, lo_open=False, doc=""):
