@@ -94,12 +94,13 @@ def _box_inertia(mass, half, center) -> SpatialInertia:
 
 class DrakeShoeSystem(ShoeSystem):
     """ShoeSystem on Drake. `scene.backend['drake']` may override ENGINE_DEFAULTS."""
+    max_links_per_lace = None   # no engine limit; the scene's 128 bounds the work (Drake's step cost grows fastest)
 
     def __init__(self, scene):
         super().__init__(scene)
         self.engine = engine_settings(scene)
         self.dt = float(self.engine["timestep"])
-        self._per_update = steps_per_update(scene.controller, self.dt, "scene.backend.drake.timestep")
+        self._per_update = self._steps_per_update("scene.backend.drake.timestep")
         self._build()
         pc, bodies = self.plant_context, [self._grippers[0], *self._fingers[0]]
         mass = sum(b.CalcSpatialInertiaInBodyFrame(pc).get_mass() for b in bodies)

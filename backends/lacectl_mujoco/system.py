@@ -210,12 +210,16 @@ def _offscreen_renderer(model, width, height):
 
 class MuJoCoShoeSystem(ShoeSystem):
     """ShoeSystem on MuJoCo. `scene.backend['mujoco']` may override ENGINE_DEFAULTS."""
+    # MuJoCo's XML parser nests elements at most 500 deep: <mujoco>, <worldbody>, the lace's bodies one inside the
+    # next, and the last body's joints and geom (measured: 496 links parse, 497 do not); beyond the scene's own 128
+    max_links_per_lace = 496
+    max_links_why = "MuJoCo's XML parser nests the lace's bodies at most 496 deep"
 
     def __init__(self, scene):
         super().__init__(scene)
         self.engine = engine_settings(scene)
         self.dt = float(self.engine["timestep"])
-        self._per_update = steps_per_update(scene.controller, self.dt, "scene.backend.mujoco.timestep")
+        self._per_update = self._steps_per_update("scene.backend.mujoco.timestep")
         self.model = mujoco.MjModel.from_xml_string(scene_xml(scene, self.engine))
         # a bad acceleration leaves the state as it is (reported as divergence), not silently reset
         self.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET

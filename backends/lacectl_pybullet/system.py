@@ -34,7 +34,7 @@ with _silenced(2):        # 'pybullet build time: ...', once per process (every 
 from pybullet_utils.bullet_client import BulletClient  # noqa: E402
 
 from lacectl.errors import ConfigError  # noqa: E402
-from lacectl.sim.gripper_control import SpatialPID, check_explicit_damping, steps_per_update  # noqa: E402
+from lacectl.sim.gripper_control import SpatialPID, check_explicit_damping  # noqa: E402
 from lacectl.sim.lace_geometry import angles_towards, hanging_angles  # noqa: E402
 from lacectl.sim import palette  # noqa: E402
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo  # noqa: E402
@@ -44,7 +44,7 @@ LACE_COLORS = (palette.LACE["left"], palette.LACE["right"])      # the one palet
 # default 2 cm contact-breaking threshold keeps many speculative contacts around 1 cm laces;
 # 5 mm gave the same stage-1 outcome on 24 benchmark conditions, about 25% faster.
 ENGINE_DEFAULTS = {"contactBreakingThreshold": 0.005}
-MAX_LINKS_PER_LACE = 64   # a lace is one multibody of 2 (n - 1) links, and Bullet holds at most 127
+MAX_LINKS_PER_LACE = 64   # a lace is one multibody of 2 (n - 1) links; Bullet keeps the first 127 of more, silently
 
 
 def _quiet_client() -> BulletClient:
@@ -99,15 +99,13 @@ class _Gripper:
 
 class PyBulletShoeSystem(ShoeSystem):
     """ShoeSystem on PyBullet. `scene.backend['pybullet']` may hold engine extras."""
+    max_links_per_lace = MAX_LINKS_PER_LACE
+    max_links_why = f"PyBullet's multibody holds at most {MAX_LINKS_PER_LACE}"
 
     def __init__(self, scene):
         super().__init__(scene)
         self.dt = scene.sim.timestep
-        n = len(scene.lace.link_lengths)
-        if n > MAX_LINKS_PER_LACE:
-            raise ConfigError(f"scene.lace.link_lengths: {n} links per lace; PyBullet's multibody holds at most "
-                              f"{MAX_LINKS_PER_LACE}")
-        self._per_update = steps_per_update(scene.controller, self.dt, "scene.sim.timestep")
+        self._per_update = self._steps_per_update("scene.sim.timestep")
         extras = scene.backend.get("pybullet", {})
         if not isinstance(extras, dict):
             raise ConfigError(f"scene.backend.pybullet = {extras!r}: expected a mapping of "

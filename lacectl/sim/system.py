@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from lacectl.errors import ConfigError
-from lacectl.sim.gripper_control import SetpointGenerator, set_move_goals
+from lacectl.sim.gripper_control import SetpointGenerator, set_move_goals, steps_per_update
 from lacectl.sim.inputs import InitialCondition, Move
 from lacectl.sim.lace_geometry import LaceGeometry, joint_angles
 from lacectl.sim.scene import SceneConfig
@@ -96,6 +96,12 @@ DEFAULT_CAMERA = {"target": [0.0, 0.0, 0.3], "distance": 2.0, "yaw": 60.0, "pitc
 REST_DECAY = 6.0
 _REST_CACHE: dict = {}      # (backend class, scene YAML) -> rest joint positions: found once per process
 
+# physics steps one run of control updates (the rest settle, a settle, a move, a hold) may take: 25 x the default
+# 8 s move at 1 ms, about two minutes of PyBullet (1 700 steps/s) and five of Drake on one core. Each duration and
+# timestep the scene holds is within its range, but not every combination, and an engine's own timestep (MuJoCo's,
+# Drake's) is not the scene's: checked once the backend knows its step, before it builds anything.
+MAX_STEPS_PER_RUN = 200_000
+
 
 def _max_angle(rots) -> float:
     return float(np.abs(joint_angles(rots)).max())
@@ -104,16 +110,43 @@ def _max_angle(rots) -> float:
 class ShoeSystem(abc.ABC):
     """A shoe scene; reset() returns it to an initial condition, bitwise as a freshly built system would be.
 
-    A backend's constructor builds its world, sets `dt` (the physics timestep) and `_per_update`
-    (physics steps per setpoint update), and calls reset().
+    A backend's constructor sets `dt` (the physics timestep) and `_per_update` (physics steps per setpoint
+    update, from `_steps_per_update`), builds its world, and calls reset().
     """
 
+    # the most links per lace the engine itself can build, where that is below the scene's own limit (None: no
+    # such limit), and why: checked before anything is built
+    max_links_per_lace: int | None = None
+    max_links_why: str = ""
+
     def __init__(self, scene: SceneConfig):
+        n, limit = len(scene.lace.link_lengths), self.max_links_per_lace
+        if limit is not None and n > limit:
+            raise ConfigError(f"scene.lace.link_lengths: {n} links per lace; {self.max_links_why}")
         self.scene = scene
         self.geometry = LaceGeometry(scene.lace)
         self.setpoints: list[SetpointGenerator] = []     # one per gripper, left then right
         self._time = 0.0
         self._rest = None       # per lace, its links' directions at rest (found once, on the first reset)
+
+    def _steps_per_update(self, timestep_field: str) -> int:
+        """Physics steps per setpoint update at the backend's `dt` (the setting `timestep_field`), once the steps
+        each of the scene's durations implies at that step are checked (MAX_STEPS_PER_RUN). A backend's
+        constructor calls it before it builds anything."""
+        self._timestep_field = timestep_field
+        sim = self.scene.sim
+        for what, seconds in (("scene.sim.rest_settle_time", sim.rest_settle_time),
+                              ("scene.sim.settle_time", sim.settle_time),
+                              ("scene.controller.move_time_limit", self.scene.controller.move_time_limit)):
+            self._check_steps(what, seconds)
+        return steps_per_update(self.scene.controller, self.dt, timestep_field)
+
+    def _check_steps(self, what: str, seconds: float) -> None:
+        steps = seconds / self.dt
+        if steps > MAX_STEPS_PER_RUN:
+            raise ConfigError(f"{what} = {seconds} s at {self._timestep_field} = {self.dt} s: {round(steps)} physics "
+                              f"steps, more than the {MAX_STEPS_PER_RUN} one run of control updates may take "
+                              f"(lacectl.sim.system.MAX_STEPS_PER_RUN); shorten it or lengthen the step")
 
     # --- the control flow, the same for every backend -----------------------------
     def reset(self, ic: InitialCondition | None = None) -> Observation:
@@ -213,7 +246,8 @@ class ShoeSystem(abc.ABC):
 
     def hold(self, seconds: float) -> MoveResult:
         """Let the physics run `seconds` with every gripper holding its commanded pose (e.g. to see whether a
-        knot stays tied); divergence is reported as in a move."""
+        knot stays tied); divergence is reported as in a move. More than MAX_STEPS_PER_RUN steps is a ConfigError."""
+        self._check_steps("hold: seconds", seconds)
         return self._run(seconds, stop_when_settled=False)
 
     def sim_time(self) -> float:
