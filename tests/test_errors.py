@@ -99,6 +99,31 @@ def test_a_mujoco_solref_that_is_not_numbers_is_named():
         lacectl.make_system("mujoco", SceneConfig.from_dict({"backend": {"mujoco": {"solref": "fast"}}}))
 
 
+def _trajectory_with_scene(path, scene: dict):
+    """A trajectory file of no moves (one observation, one pose) whose header records `scene`."""
+    from lacectl.run.records import LacePoses
+    from lacectl.run.trajectory import Trajectory
+    from lacectl.sim.system import Observation
+    rot = np.broadcast_to(np.eye(3), (2, 3, 3)).copy()
+    obs = Observation(np.zeros((55, 3)), np.zeros((2, 3)), rot, np.zeros(2), np.zeros((2, 4)), 0, 0.0)
+    pose = LacePoses(0.0, np.zeros((2, 19, 3)), np.broadcast_to(np.eye(3), (2, 19, 3, 3)).copy(), np.zeros((2, 3)),
+                     rot, np.zeros(2), 0)
+    return Trajectory(observations=[obs], links=[pose], meta={"backend": "pybullet", "scene": scene}).save(path)
+
+
+@pytest.mark.parametrize("scene, fragment", [
+    ({"sim": {"timestep": "fast"}}, "scene.sim.timestep = 'fast': expected a number"),
+    ({"lace": {"link_lengths": [0.021] * 19}}, "scene.lace.link_lengths: two laces of 0.399 m"),
+    ({"sim": {"timestep": 1e-12}}, "scene.sim.timestep = 1e-12: must be >= 0.0001"),
+], ids=["not a number", "lace too short", "out of range"])
+def test_a_bad_scene_embedded_in_a_trajectory_names_the_file_and_the_field(tmp_path, scene, fragment):
+    from lacectl.run.trajectory import Trajectory
+    path = _trajectory_with_scene(tmp_path / "episode", scene)
+    with pytest.raises(FileFormatError) as e:
+        Trajectory.load(path)
+    assert f"trajectory {path}: its scene (header meta.scene): {fragment}" in str(e.value)
+
+
 # --- datasets and costs ----------------------------------------------------------------------------------
 
 def _tiny_dataset(E=4, T=2, obs=3):

@@ -18,9 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-from lacectl.errors import FileFormatError
+from lacectl.errors import ConfigError, FileFormatError
 from lacectl.files import npz_json, read_npz
 from lacectl.run.records import LacePoses, MoveRecord
+from lacectl.sim.scene import SceneConfig
 from lacectl.sim.system import Observation
 
 FORMAT = "lacectl-trajectory"
@@ -128,6 +129,11 @@ def load_trajectory(path) -> dict:
         if not isinstance(header.get(k), kind):
             raise FileFormatError(f"{WHAT} {path}: header field {k!r} is {type(header.get(k)).__name__}, "
                                   f"expected a {kind.__name__}")
+    if "scene" in header["meta"]:         # what a replay rebuilds the scene from: checked here, naming the file
+        try:
+            SceneConfig.from_dict(header["meta"]["scene"])
+        except ConfigError as e:
+            raise FileFormatError(f"{WHAT} {path}: its scene (header meta.scene): {e}") from e
     T = arrays["moves"].shape[0] if arrays["moves"].ndim == 2 else -1
     n_links: list = []
     got = {k: _check(arrays, k, T, tail, path, n_links) if k in arrays else np.full(T, np.nan)    # version 1
