@@ -36,6 +36,7 @@ def test_yaml_round_trip(tmp_path):
     ({"sim": {"solver_iterations": 2.5}}, "scene.sim.solver_iterations = 2.5: expected an integer"),
     ({"sim": {"max_joint_excess": 0}}, "scene.sim.max_joint_excess = 0: must be > 0"),
     ({"controller": {"kp": "high"}}, "scene.controller.kp = 'high': expected a number"),
+    ({"sim": {"timestep": [0.001]}}, "scene.sim.timestep = [0.001]: expected a number"),    # as written, not (0.001,)
     ({"controller": {"gravity_compensation": 1}}, "expected true or false"),
     ({"lace": {"radiu": 0.01}}, "scene.lace: unknown field 'radiu'"),
     ({"laces": {}}, "scene: unknown section 'laces'"),

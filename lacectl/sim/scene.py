@@ -203,7 +203,8 @@ class SceneConfig:
             for k in value:
                 if k not in names:
                     raise ConfigError(f"scene.{key}: unknown field {k!r}; known: {sorted(names)}")
-            conv = {k: tuple(v) if isinstance(v, list) else v for k, v in value.items()}
+            kinds = typing.get_type_hints(sub)       # a list is a tuple field's value; elsewhere it stays a list
+            conv = {k: tuple(v) if isinstance(v, list) and kinds[k] is tuple else v for k, v in value.items()}
             kwargs[key] = sub(**conv)
         return cls(**kwargs)
 
