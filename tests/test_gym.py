@@ -155,7 +155,37 @@ def test_residual_actions_are_moves_around_the_demonstration(residual):
                        residual_range=[0.01, 0.02, 0.03, 0.0])
     narrow = gymnasium.make("lacectl/Shoe-v0", backend="mujoco", action_mode="residual",
                             residual_range=[0.01, 0.02, 0.03, 0.04])
-    assert np.array_equal(narrow.unwrapped.actions.range, [0.01, 0.02, 0.03, 0.04] * 2)
+    assert np.array_equal(narrow.get_wrapper_attr("actions").range, [0.01, 0.02, 0.03, 0.04] * 2)
+
+
+def _residual_wrapper(env):
+    """The ResidualActions wrapper in `env`'s chain of wrappers (gymnasium.make adds its checkers around it)."""
+    from lacectl.envs.shoe import ResidualActions
+    while not isinstance(env, ResidualActions):
+        env = env.env
+    return env
+
+
+def test_the_residual_mode_is_an_action_wrapper_on_the_move_env(residual):
+    """ShoeEnv takes moves only; action_mode='residual' wraps it in ResidualActions, a gymnasium.ActionWrapper whose
+    action() is the residual mapping: demo_t + range * action clipped to the Move limits, bitwise, and that is the
+    move the ShoeEnv underneath executes (and AgentPolicy's mapping, the same ActionMap)."""
+    from lacectl.envs.shoe import MOVE_LIMITS, ShoeEnv
+    wrapper, shoe = _residual_wrapper(residual), residual.unwrapped
+    assert isinstance(wrapper, gymnasium.ActionWrapper) and type(shoe) is ShoeEnv
+    assert np.array_equal(shoe.action_space.high, MOVE_LIMITS.astype(np.float32)) and shoe.actions.mode == "move"
+    assert residual.action_space == wrapper.action_space == gymnasium.spaces.Box(-1, 1, (8,), np.float32)
+    reference = lacectl.Demonstration.load("mujoco-open-loop").policy(1).params.reshape(-1, 8)
+    residual.reset(seed=2)
+    rng = np.random.default_rng(0)
+    for t in range(4):
+        a = rng.uniform(-1, 1, 8).astype(np.float32)
+        a[t] = 1.0                                             # a bound too
+        expect = np.clip(reference[t] + 0.05 * a.astype(float), -MOVE_LIMITS, MOVE_LIMITS)
+        assert np.array_equal(wrapper.action(a), expect)
+        assert np.array_equal(residual.step(a)[4]["move"], expect)
+    with pytest.raises(TypeError, match="action_mode"):
+        ShoeEnv(backend="mujoco", action_mode="residual")
 
 
 def test_observation_bounds_are_true():
@@ -191,7 +221,7 @@ def test_stable_baselines3_check_env_passes(residual):
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
     with warnings.catch_warnings():
         warnings.simplefilter("error")          # residual mode: no warning at all (normalized symmetric actions)
-        sb3_check_env(residual.unwrapped, warn=True)
+        sb3_check_env(_residual_wrapper(residual), warn=True)
     moves = gymnasium.make("lacectl/Shoe-v0", backend="mujoco", stage=1)
     try:
         with pytest.warns(UserWarning, match="symmetric and normalized Box action space"):

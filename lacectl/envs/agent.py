@@ -86,13 +86,14 @@ class AgentPolicy:
     @classmethod
     def from_sb3(cls, model, env, obs_rms=None, clip_obs: float = 10.0, epsilon: float = 1e-8,
                  name: str | None = None) -> "AgentPolicy":
-        """The deterministic actor of an SB3 PPO or SAC MlpPolicy `model` trained on ShoeEnv `env` (its
-        action mapping and task are taken from it); obs_rms: VecNormalize's running mean / var, if used."""
+        """The deterministic actor of an SB3 PPO or SAC MlpPolicy `model` trained on `env`, a ShoeEnv or its
+        wrappers (the action mapping is the outermost one, ResidualActions' where it is wrapped in it; the task the
+        ShoeEnv's); obs_rms: VecNormalize's running mean / var, if used."""
         import torch
         from lacectl.envs.shoe import ShoeEnv
-        env = env.unwrapped if hasattr(env, "unwrapped") else env
-        if not isinstance(env, ShoeEnv):
-            raise ConfigError(f"env: expected a ShoeEnv, got {type(env).__name__}")
+        shoe = env.unwrapped if hasattr(env, "unwrapped") else env
+        if not isinstance(shoe, ShoeEnv):
+            raise ConfigError(f"env: expected a ShoeEnv, got {type(shoe).__name__}")
         algo = type(model).__name__
         p = model.policy
         if algo == "PPO":
@@ -106,12 +107,12 @@ class AgentPolicy:
         if len(acts) > 1 or not acts <= set(ACTIVATIONS):
             raise ConfigError(f"model: activations {sorted(acts)}; expected one of {sorted(ACTIVATIONS)}")
         activation = acts.pop() if acts else "identity"
-        a = env.actions
+        a = env.get_wrapper_attr("actions")
         return cls([m.weight.detach().cpu().double().numpy() for m in linears],
                    [m.bias.detach().cpu().double().numpy() for m in linears], activation, squash, a.mode,
-                   a.reference, a.range, env.task.stage_ends,
+                   a.reference, a.range, shoe.task.stage_ends,
                    None if obs_rms is None else obs_rms.mean, None if obs_rms is None else obs_rms.var,
-                   clip_obs, epsilon, name or algo.lower(), env.backend, {"algo": algo})
+                   clip_obs, epsilon, name or algo.lower(), shoe.backend, {"algo": algo})
 
     # -- files -----------------------------------------------------------------------------------------------
     def save(self, path) -> None:

@@ -3,6 +3,9 @@
     import gymnasium, lacectl.envs
     env = gymnasium.make("lacectl/Shoe-v0", backend="mujoco", stage=1, action_mode="residual")
 
+`ShoeEnv` takes moves; `action_mode="residual"` wraps it in `ResidualActions`, a
+gymnasium.ActionWrapper (what `gymnasium.make` does with `action_mode`).
+
 ## Description
 
 Two floating parallel-jaw grippers face a shoe whose two laces hang from its top (the
@@ -24,8 +27,8 @@ planners see the task. Stage 1 (4 moves) is "lift both laces over the shoe top",
 | 3 | left gripper dw (change of the opening between the fingers) | -0.2 | 0.2 |
 | 4-7 | the same for the right gripper | | |
 
-`action_mode="residual"`: `Box(-1, 1, (8,), float32)`, the same 8 entries as a residual
-on the demonstration's move for this step: move_t = demo_t + `residual_range` * action,
+`action_mode="residual"` (the `ResidualActions` wrapper): `Box(-1, 1, (8,), float32)`, the
+same 8 entries as a residual on the demonstration's move for this step: move_t = demo_t + `residual_range` * action,
 with `residual_range` 0.05 m by default (a number, 4 per-field numbers for both arms, or
 8), so the action 0 replays the demonstration and +-1 moves each entry by at most
 `residual_range` from it (as the AIS-MPC's box |u - u_bar| <= du). The move is then
@@ -79,7 +82,8 @@ truncated. At the end `info["is_success"]` says whether every stage's check pass
 `backend` ("pybullet", "mujoco"; default the demonstration's, else pybullet), `stage` (1, 2
 or "all"), `scene` (a SceneConfig), `demonstration` (default the backend's open-loop one:
 it sets the task and the residual's reference moves), `cost` ("default", a
-DemonstrationCost or None), `action_mode`, `residual_range`, `render_mode` ("rgb_array").
+DemonstrationCost or None), `render_mode` ("rgb_array"); to `gymnasium.make` also
+`action_mode` and `residual_range` (ResidualActions').
 The simulator is built once per env, on first use (so `gymnasium.make_vec(...,
 vectorization_mode="async")` builds one per sub-env and none in the parent); `build_id`
 says which build (process id, build number) an env holds.
@@ -200,23 +204,15 @@ class ShoeEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
 
     def __init__(self, backend: str | None = None, stage: int | str = 1, scene: SceneConfig | None = None,
-                 demonstration: str | None = None, cost="default", render_mode: str | None = None,
-                 action_mode: str = "move", residual_range=RESIDUAL_RANGE):
+                 demonstration: str | None = None, cost="default", render_mode: str | None = None):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ConfigError(f"render_mode = {render_mode!r}: expected None or one of {self.metadata['render_modes']}")
         self.render_mode = render_mode
-        demo, backend = resolve_demonstration(demonstration or "open-loop", backend)
-        self.backend, self.scene = backend, scene or SceneConfig()
+        self.demonstration, backend = resolve_demonstration(demonstration or "open-loop", backend)
+        self.backend, self.scene, self.stage = backend, scene or SceneConfig(), stage
         cost = DemonstrationCost.shipped(backend, stage) if isinstance(cost, str) else cost
-        self.task = demo.task(stage, cost)
-        reference = None
-        if action_mode == "residual":
-            policy = demo.policy(stage)
-            if not isinstance(policy, OpenLoopPolicy):
-                raise ConfigError(f"action_mode 'residual': the demonstration {demo.name!r} is {demo.kind}; "
-                                  f"residuals need an open-loop one (moves as numbers)")
-            reference = policy.params.reshape(-1, ACT_DIM)
-        self.actions = ActionMap(action_mode, reference, residual_range)
+        self.task = self.demonstration.task(stage, cost)
+        self.actions = ActionMap("move")
         self.action_space = self.actions.space
         self.observation_space = spaces.Box(*observation_bounds(), dtype=np.float32)
         self._system, self._loop, self.build_id = None, None, None
@@ -240,6 +236,11 @@ class ShoeEnv(gym.Env):
     @property
     def horizon(self) -> int:
         return self.task.moves
+
+    @property
+    def t(self) -> int:
+        """Moves done in this episode (0 before the first reset)."""
+        return 0 if self._loop is None else self._loop.t
 
     def reset(self, *, seed=None, options=None):
         super().reset(seed=seed)
@@ -288,5 +289,34 @@ class ShoeEnv(gym.Env):
             self._system, self._loop = None, None
 
 
+class ResidualActions(gym.ActionWrapper, gym.utils.RecordConstructorArgs):
+    """Residual actions on a ShoeEnv: action in [-1, 1]^8, move_t = demo_t + `residual_range` * action (clipped to
+    the Move limits), demo_t the env's demonstration's move t (ActionMap 'residual'; ShoeEnv's docstring)."""
+
+    def __init__(self, env: gym.Env, residual_range=RESIDUAL_RANGE):
+        gym.utils.RecordConstructorArgs.__init__(self, residual_range=residual_range)
+        gym.ActionWrapper.__init__(self, env)
+        shoe = env.unwrapped
+        demo = shoe.demonstration
+        policy = demo.policy(shoe.stage)
+        if not isinstance(policy, OpenLoopPolicy):
+            raise ConfigError(f"action_mode 'residual': the demonstration {demo.name!r} is {demo.kind}; "
+                              f"residuals need an open-loop one (moves as numbers)")
+        self.actions = ActionMap("residual", policy.params.reshape(-1, ACT_DIM), residual_range)
+        self.action_space = self.actions.space
+
+    def action(self, action) -> np.ndarray:
+        return self.actions.move(action, self.env.unwrapped.t)
+
+
+def make_env(action_mode: str = "move", residual_range=RESIDUAL_RANGE, **kwargs) -> gym.Env:
+    """`lacectl/Shoe-v0`'s entry point: a ShoeEnv (ShoeEnv's arguments in `kwargs`), for action_mode 'residual'
+    wrapped in ResidualActions(residual_range)."""
+    if action_mode not in ACTION_MODES:
+        raise ConfigError(f"action_mode = {action_mode!r}: expected one of {ACTION_MODES}")
+    env = ShoeEnv(**kwargs)
+    return ResidualActions(env, residual_range) if action_mode == "residual" else env
+
+
 if ENV_ID not in gym.registry:
-    gym.register(ENV_ID, entry_point="lacectl.envs.shoe:ShoeEnv")
+    gym.register(ENV_ID, entry_point="lacectl.envs.shoe:make_env")
