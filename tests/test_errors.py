@@ -63,6 +63,40 @@ def test_a_condition_of_the_wrong_shape_names_the_file_and_the_condition(tmp_pat
         load_condition_set(str(path))
 
 
+# --- demonstrations --------------------------------------------------------------------------------------
+
+_MOVE = "{name: up, stage: 1, left: [0, 0, 0.01, 0], right: [0, 0, 0.01, 0]}"
+
+
+@pytest.mark.parametrize("moves, message", [
+    (f"[{_MOVE}, {{name: b, stage: 1, left: [0, 0, abc, 0], right: [0, 0, 0, 0]}}]",
+     "moves[1] ('b').left = [0, 0, 'abc', 0]: expected 4 numbers [dx, dy, dz, dw]"),
+    ("[{name: a, stage: 1, left: [0, 0, 0.01], right: [0, 0, 0, 0]}]",
+     "moves[0] ('a').left = [0, 0, 0.01]: expected 4"),
+    ("[{name: a, left: [0, 0, 0, 0], right: [0, 0, 0, 0]}]", "moves[0] ('a'): no 'stage'"),
+    ("[{name: a, stage: one, left: [0, 0, 0, 0], right: [0, 0, 0, 0]}]",
+     "moves[0] ('a').stage = 'one': expected an integer"),
+    ("3", "moves = 3: expected a list of moves"),
+], ids=["not a number", "three numbers", "no stage", "stage not a number", "not a list"])
+def test_a_bad_move_in_a_demonstration_names_the_file_the_move_and_the_field(tmp_path, moves, message):
+    from lacectl.controllers.demonstration import Demonstration
+    path = tmp_path / "demo.yaml"
+    path.write_text(f"kind: open-loop\nmoves: {moves}\n")
+    with pytest.raises(FileFormatError) as e:
+        Demonstration.load(str(path))
+    assert f"demonstration {path}: {message}" in str(e.value)
+
+
+def test_a_closed_loop_move_without_its_lace_names_the_field(tmp_path):
+    from lacectl.controllers.demonstration import Demonstration
+    path = tmp_path / "demo.yaml"
+    path.write_text("kind: closed-loop\nmoves:\n- {name: a, stage: 1, left: {p: 0.1, offset: [0, 0, 0]}, "
+                    "right: {lace: right, p: 0.1, offset: [0, 0, 0]}}\n")
+    with pytest.raises(FileFormatError, match=r"demo.yaml: moves\[0\] \('a'\).left = \{'p': 0.1, 'offset': "
+                                              r"\[0, 0, 0\]\}: expected \{lace: left or right"):
+        Demonstration.load(str(path))
+
+
 # --- scenes ----------------------------------------------------------------------------------------------
 
 def test_scene_pointing_at_a_folder(tmp_path, capsys):

@@ -41,6 +41,36 @@ def builtin_demonstrations() -> list[str]:
     return sorted(p.stem for p in folder.glob("*.yaml"))
 
 
+def _is_number(x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool)
+
+
+def _check_moves(kind: str, moves) -> None:
+    """A FileFormatError naming the first move (and its field) a demonstration file holds wrongly: each move a
+    mapping with a stage and, per arm, [dx, dy, dz, dw] (open-loop) or {lace, p, offset: [x, y, z], dw} (closed)."""
+    if not isinstance(moves, list) or not moves:
+        raise FileFormatError(f"moves = {moves!r}: expected a list of moves")
+    for i, m in enumerate(moves):
+        where = f"moves[{i}]" + (f" ({m['name']!r})" if isinstance(m, dict) and "name" in m else "")
+        if not isinstance(m, dict):
+            raise FileFormatError(f"{where} = {m!r}: expected a mapping with stage, left and right")
+        for key in ("stage", "left", "right"):
+            if key not in m:
+                raise FileFormatError(f"{where}: no {key!r} (a move has stage, left and right)")
+        if isinstance(m["stage"], bool) or not isinstance(m["stage"], int):
+            raise FileFormatError(f"{where}.stage = {m['stage']!r}: expected an integer")
+        for arm in ("left", "right"):
+            e = m[arm]
+            if kind == "open-loop" and not (isinstance(e, list) and len(e) == 4 and all(map(_is_number, e))):
+                raise FileFormatError(f"{where}.{arm} = {e!r}: expected 4 numbers [dx, dy, dz, dw]")
+            if kind == "closed-loop":
+                if not (isinstance(e, dict) and isinstance(e.get("lace"), str) and _is_number(e.get("p"))
+                        and _is_number(e.get("dw", 0.0)) and isinstance(e.get("offset"), list)
+                        and len(e["offset"]) == 3 and all(map(_is_number, e["offset"]))):
+                    raise FileFormatError(f"{where}.{arm} = {e!r}: expected {{lace: left or right, p: a number, "
+                                          f"offset: [x, y, z], dw: a number (optional)}}")
+
+
 def _parse_policy(kind: str, moves: list[dict]) -> ParametricPolicy:
     names = [m.get("name", f"move {i}") for i, m in enumerate(moves)]
     if kind == "open-loop":
@@ -90,6 +120,7 @@ class Demonstration:
         if isinstance(data.get("moves"), list):
             _check_length(len(data["moves"]), f"demonstration {path}")      # before any of them is read
         try:
+            _check_moves(data.get("kind", "open-loop"), data.get("moves"))
             policy = _parse_policy(data.get("kind", "open-loop"), data["moves"])
             stages = [int(m["stage"]) for m in data["moves"]]
         except LacectlError as e:       # a move or parameter out of range: the value is named
