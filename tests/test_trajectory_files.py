@@ -147,7 +147,8 @@ def test_a_version_1_file_still_loads(tmp_path):
     assert json.loads(str(np.load(tmp_path / "again.npz")["header"]))["version"] == VERSION
     for a, b in zip(again.records, traj.records, strict=True):
         for f in fields(MoveRecord):
-            assert np.array_equal(getattr(a, f.name), getattr(b, f.name), equal_nan=f.metadata.get("kind") is float), f.name
+            nan_is_nan = f.metadata.get("kind") is float
+            assert np.array_equal(getattr(a, f.name), getattr(b, f.name), equal_nan=nan_is_nan), f.name
 
 
 def test_a_file_holding_objects_is_refused_without_running_them(stage1, tmp_path):
