@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import errno
 import signal
 import sys
 import threading
@@ -11,7 +12,7 @@ from contextlib import contextmanager
 import numpy as np
 
 from lacectl import make_system
-from lacectl.sim.backends import agreed_backend, available_backends, backend_entry
+from lacectl.sim.backends import agreed_backend, backend_entry, backends_line
 from lacectl.sim.inputs import InitialCondition
 from lacectl.task.conditions import resolve_conditions
 from lacectl.controllers.demonstration import resolve_demonstration
@@ -65,11 +66,11 @@ def _known_backend(name) -> None:
 
 
 def _condition(args):
-    """Condition --condition of the --conditions set, or a ConfigError naming the valid range."""
-    _, conds = resolve_conditions(args.conditions)
+    """Condition --condition of the --conditions set (default: benchmark), or a ConfigError naming the valid range."""
+    name = args.conditions or "benchmark"
+    _, conds = resolve_conditions(name)
     if not 0 <= args.condition < len(conds):
-        raise ConfigError(f"--condition {args.condition}: the {args.conditions} set has conditions 0 to "
-                          f"{len(conds) - 1}")
+        raise ConfigError(f"--condition {args.condition}: the {name} set has conditions 0 to {len(conds) - 1}")
     return conds[args.condition]
 
 
@@ -86,6 +87,9 @@ def _system_and_demonstration(args):
 
 def cmd_demo(args) -> int:
     t0 = time.perf_counter()
+    if args.conditions is not None and args.condition is None:
+        raise ConfigError(f"--conditions {args.conditions}: names a set; pick one of its conditions with "
+                          f"--condition N (without both, the demonstration runs from the nominal condition)")
     system, demo = _system_and_demonstration(args)
     ic = InitialCondition.nominal() if args.condition is None else _condition(args)
     print(f"built the {system.info.backend} shoe in {time.perf_counter() - t0:.2f} s; "
@@ -400,14 +404,27 @@ def _print_move_result(obs):
           f"{obs.contacts} contacts", flush=True)
 
 
+class _Help(argparse.HelpFormatter):
+    """Help that shows each option's default where it has one and its text does not already say it."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        shown = action.default is not None and action.default is not False and action.default != argparse.SUPPRESS
+        if action.option_strings and shown and "default" not in text:
+            d = " ".join(map(str, action.default)) if isinstance(action.default, list) else action.default
+            text += f" (default: {d})"
+        return text
+
+
+STAGE_HELP = ", ".join(f"{k} ({v.name})" for k, v in STAGES.items()) + " or all (every stage)"
+SCENE_HELP = "scene YAML file (default: the built-in scene)"
+
+
 def _executor_options(p):
-    p.add_argument("--executor", default="process", choices=["serial", "process", "ray"])
+    p.add_argument("--executor", default="process", choices=["serial", "process", "ray"],
+                   help="where episodes run: serial (this process), process (worker processes) or ray")
     p.add_argument("--workers", type=_count(1), default=None, help="worker processes or Ray actors (default: all cores)")
     p.add_argument("--address", default=None, help="a running Ray cluster's address (with --executor ray)")
-
-
-BACKEND_HELP = ("physics backend (default: the one the demonstration, dataset or checkpoint records, else "
-                f"pybullet); installed: {', '.join(available_backends())}")
 
 
 CONDITIONS_HELP = ("condition set: benchmark, heldout, a YAML file (lacectl.write_condition_set writes one), "
@@ -415,40 +432,43 @@ CONDITIONS_HELP = ("condition set: benchmark, heldout, a YAML file (lacectl.writ
 
 
 def build_parser() -> argparse.ArgumentParser:
+    backend_help = ("physics backend (default: the one the demonstration, dataset or checkpoint records, else "
+                    f"pybullet); installed: {backends_line()}")
     ap = argparse.ArgumentParser(prog="lacectl", description="Robotic shoe tying: simulate, evaluate, optimize.")
     sub = ap.add_subparsers(dest="command", required=True)
-    d = sub.add_parser("demo", help="run the human demonstration and print each move and every stage's verdict "
+    d = sub.add_parser("demo", formatter_class=_Help, help="run the human demonstration and print each move and every stage's verdict "
                        "(exit status 0 whenever it ran, whatever the verdicts)")
-    d.add_argument("--backend", default=None, help=BACKEND_HELP)
-    d.add_argument("--stage", type=_stage, default="all", help="1 (lift both laces) or all")
+    d.add_argument("--backend", default=None, help=backend_help)
+    d.add_argument("--stage", type=_stage, default="all", help=STAGE_HELP)
     d.add_argument("--condition", type=_count(0), default=None, help="index into the condition set (default: nominal)")
-    d.add_argument("--conditions", default="benchmark", help=CONDITIONS_HELP)
+    d.add_argument("--conditions", default=None, help="the set --condition picks from (default: benchmark); "
+                   + CONDITIONS_HELP)
     d.add_argument("--demonstration", default=None, help="built-in name or YAML file")
-    d.add_argument("--scene", default=None, help="scene YAML file (default: built-in defaults)")
+    d.add_argument("--scene", default=None, help=SCENE_HELP)
     d.add_argument("--render", default=None, metavar="DIR", help="write PNG frames and demo.gif into DIR")
     d.add_argument("--frame-every", type=_positive, default=0.2, help="sim seconds between frames")
     d.add_argument("--save", default=None, metavar="FILE", help="write the episode as a trajectory file "
                    "(.npz; replay it with lacectl replay FILE --html OUT.html)")
     d.set_defaults(func=cmd_demo)
-    c = sub.add_parser("cost", help="build the demonstration cost (eq. 4.1) from successful demonstration runs")
-    c.add_argument("--backend", default=None, help=BACKEND_HELP)
-    c.add_argument("--stage", type=_stage, default=1)
+    c = sub.add_parser("cost", formatter_class=_Help, help="build the demonstration cost (eq. 4.1) from successful demonstration runs")
+    c.add_argument("--backend", default=None, help=backend_help)
+    c.add_argument("--stage", type=_stage, default=1, help=STAGE_HELP)
     c.add_argument("--samples", type=_count(0), default=30, help="sampled initial conditions to run, besides the nominal one")
-    c.add_argument("--seed", type=int, default=0)
+    c.add_argument("--seed", type=int, default=0, help="seed of the sampled conditions")
     c.add_argument("--demonstration", default=None, help="open-loop, closed-loop (default), a built-in name or file")
-    c.add_argument("--scene", default=None)
-    c.add_argument("--out", default="demonstration_cost.npz")
+    c.add_argument("--scene", default=None, help=SCENE_HELP)
+    c.add_argument("--out", default="demonstration_cost.npz", help="the cost file to write (.npz)")
     c.add_argument("--resume", action="store_true", help="continue an interrupted run: the runs in its journal "
                    "(OUT without .npz, plus .episodes.jsonl; their trajectories beside it) are not run again")
     _executor_options(c)
     c.set_defaults(func=cmd_cost)
-    b = sub.add_parser("benchmark", help="success of policies over a condition set (thesis Table 3.1)")
+    b = sub.add_parser("benchmark", formatter_class=_Help, help="success of policies over a condition set (thesis Table 3.1)")
     b.add_argument("--policy", nargs="+", default=["open-loop", "closed-loop"],
                    help="open-loop, closed-loop, a built-in demonstration name or a YAML file (several: one row each)")
-    b.add_argument("--stage", type=_stage, default=1, help="1 (lift both laces) or all")
+    b.add_argument("--stage", type=_stage, default=1, help=STAGE_HELP)
     b.add_argument("--conditions", default="benchmark", help=CONDITIONS_HELP)
-    b.add_argument("--backend", default=None, help=BACKEND_HELP)
-    b.add_argument("--scene", default=None)
+    b.add_argument("--backend", default=None, help=backend_help)
+    b.add_argument("--scene", default=None, help=SCENE_HELP)
     b.add_argument("--out", default="benchmark-results", help="folder for the JSON, CSV and table files")
     b.add_argument("--keep", action="store_true", help="also write each episode's trajectory (.npz, for lacectl "
                    "replay) into OUT/<policy>-stage<S>-<conditions>-trajectories/")
@@ -456,73 +476,74 @@ def build_parser() -> argparse.ArgumentParser:
                    "journal, OUT/<policy>-stage<S>-<conditions>.episodes.jsonl, are not run again")
     _executor_options(b)
     b.set_defaults(func=cmd_benchmark)
-    r = sub.add_parser("replay", help="a saved trajectory as a 3-D replay: one self-contained HTML file (meshcat)")
+    r = sub.add_parser("replay", formatter_class=_Help, help="a saved trajectory as a 3-D replay: one self-contained HTML file (meshcat)")
     r.add_argument("file", help="a trajectory file (lacectl demo --save, lacectl benchmark --keep)")
     r.add_argument("--html", default=None, metavar="OUT", help="the HTML file to write (default: FILE with .html)")
     r.add_argument("--title", default=None, help="the page's title")
     r.set_defaults(func=cmd_replay)
-    s = sub.add_parser("search", help="CMA-ES policy search for robustness over initial conditions (thesis ch. 4)")
+    s = sub.add_parser("search", formatter_class=_Help, help="CMA-ES policy search for robustness over initial conditions (thesis ch. 4)")
     s.add_argument("--policy", default="open-loop", help="open-loop, closed-loop, a demonstration name or file")
-    s.add_argument("--stage", type=_stage, default=1)
+    s.add_argument("--stage", type=_stage, default=1, help=STAGE_HELP)
     s.add_argument("--samples", type=_count(1), default=4, help="initial conditions per candidate, fresh each generation")
     s.add_argument("--fixed-conditions", default=None, help="a fixed training set instead; " + CONDITIONS_HELP)
-    s.add_argument("--generations", type=_count(1), default=10)
+    s.add_argument("--generations", type=_count(1), default=10, help="CMA-ES generations to run")
     s.add_argument("--max-evaluations", type=_count(1), default=None, help="stop after this many episodes")
     s.add_argument("--max-wall-time", type=_positive, default=None, help="stop after this many seconds")
-    s.add_argument("--popsize", type=_count(2), default=20)
-    s.add_argument("--sigma0", type=_positive, default=0.02)
+    s.add_argument("--popsize", type=_count(2), default=20, help="candidates per generation")
+    s.add_argument("--sigma0", type=_positive, default=0.02, help="CMA-ES's initial step size, in the policy's units")
     s.add_argument("--no-elitist", action="store_true", help="plain (mu/mu_w, lambda) selection")
     s.add_argument("--penalty", type=float, default=0.0, help="added to the fitness per failed episode")
-    s.add_argument("--seed", type=int, default=0)
-    s.add_argument("--backend", default=None, help=BACKEND_HELP)
-    s.add_argument("--scene", default=None)
+    s.add_argument("--seed", type=int, default=0, help="seed of CMA-ES and of the sampled conditions")
+    s.add_argument("--backend", default=None, help=backend_help)
+    s.add_argument("--scene", default=None, help=SCENE_HELP)
     s.add_argument("--out", default="search", help="folder for checkpoint, history, plot and best policy")
     s.add_argument("--resume", action="store_true", help="continue the search checkpointed in --out (its "
                    "checkpoint.npz: plain arrays that replay pycma's state, never a pickle)")
     _executor_options(s)
     s.set_defaults(func=cmd_search)
-    ds = sub.add_parser("dataset", help="AIS dataset: episodes around a demonstration (thesis 5.4)")
+    ds = sub.add_parser("dataset", formatter_class=_Help, help="AIS dataset: episodes around a demonstration (thesis 5.4)")
     ds.add_argument("--demonstration", default=None,
                     help="an open-loop demonstration (default: BACKEND-open-loop-sparse7)")
-    ds.add_argument("--stage", type=_stage, default=1)
-    ds.add_argument("--episodes", type=_count(1), default=400)
-    ds.add_argument("--seed", type=int, default=0)
+    ds.add_argument("--stage", type=_stage, default=1, help=STAGE_HELP)
+    ds.add_argument("--episodes", type=_count(1), default=400, help="episodes to run")
+    ds.add_argument("--seed", type=int, default=0, help="seed of the conditions and moves drawn")
     ds.add_argument("--action-range", type=float, default=0.01, help="moves drawn within this of the demonstration's [m]")
     ds.add_argument("--cost-samples", type=_count(0), default=30, help="sampled conditions for the cost's references")
-    ds.add_argument("--backend", default=None, help=BACKEND_HELP)
-    ds.add_argument("--scene", default=None)
+    ds.add_argument("--backend", default=None, help=backend_help)
+    ds.add_argument("--scene", default=None, help=SCENE_HELP)
     ds.add_argument("--out", default="ais-dataset.npz", help="the dataset file; rerun to resume (the "
                     "episodes so far are in OUT.episodes.jsonl)")
     _executor_options(ds)
     ds.set_defaults(func=cmd_dataset)
-    tr = sub.add_parser("train", help="train the AIS model on n-step losses (thesis 5.5, Appendix A)")
-    tr.add_argument("--data", default="ais-dataset.npz")
+    tr = sub.add_parser("train", formatter_class=_Help, help="train the AIS model on n-step losses (thesis 5.5, Appendix A)")
+    tr.add_argument("--data", default="ais-dataset.npz", help="the dataset (lacectl dataset writes it)")
     tr.add_argument("--steps", type=_count(1), default=7, help="n of the n-step loss (1: equation error)")
     tr.add_argument("--augment", default="", help="comma-separated: action, translation")
-    tr.add_argument("--epochs", type=_count(1), default=300)
-    tr.add_argument("--patience", type=_count(1), default=40)
-    tr.add_argument("--lr", type=_positive, default=1e-4)
-    tr.add_argument("--batch-size", type=_count(1), default=32)
-    tr.add_argument("--latent", type=_count(1), default=100)
-    tr.add_argument("--width", type=_count(1), default=100)
-    tr.add_argument("--depth", type=_count(1), default=3)
-    tr.add_argument("--seed", type=int, default=0)
+    tr.add_argument("--epochs", type=_count(1), default=300, help="epochs at most")
+    tr.add_argument("--patience", type=_count(1), default=40, help="stop after this many epochs without a better "
+                    "validation loss")
+    tr.add_argument("--lr", type=_positive, default=1e-4, help="Adam's learning rate")
+    tr.add_argument("--batch-size", type=_count(1), default=32, help="windows per batch")
+    tr.add_argument("--latent", type=_count(1), default=100, help="size of the latent state z")
+    tr.add_argument("--width", type=_count(1), default=100, help="units per hidden layer")
+    tr.add_argument("--depth", type=_count(1), default=3, help="hidden layers")
+    tr.add_argument("--seed", type=int, default=0, help="seed of the split, the initial weights and the batches")
     tr.add_argument("--device", default="auto", help="auto (CUDA where present), cpu, cuda, cuda:N or mps")
-    tr.add_argument("--out", default="ais-model")
-    tr.add_argument("--resume", action="store_true")
+    tr.add_argument("--out", default="ais-model", help="folder for checkpoints, curves and the best model")
+    tr.add_argument("--resume", action="store_true", help="continue the training checkpointed in --out")
     tr.set_defaults(func=cmd_train)
-    pl = sub.add_parser("plot", help="figures: nstep (thesis Fig. 5-2), costs (Figs. 5-3/5-4), predicted (Fig. 5-5), "
+    pl = sub.add_parser("plot", formatter_class=_Help, help="figures: nstep (thesis Fig. 5-2), costs (Figs. 5-3/5-4), predicted (Fig. 5-5), "
                         "compare (two benchmark results side by side)")
-    pl.add_argument("figure", choices=["nstep", "costs", "predicted", "compare"])
+    pl.add_argument("figure", choices=["nstep", "costs", "predicted", "compare"], help="which figure")
     pl.add_argument("files", nargs="*", help="compare: two benchmark result JSON files (lacectl benchmark writes them)")
-    pl.add_argument("--data", default="ais-dataset.npz")
+    pl.add_argument("--data", default="ais-dataset.npz", help="nstep, predicted: the AIS dataset")
     pl.add_argument("--models", nargs="+", default=["ais-model"], help="model folders or best.pt files")
     pl.add_argument("--results", nargs="+", default=[], help="costs: evaluation JSON files with step costs")
     pl.add_argument("--conditions", default="heldout", help="predicted: " + CONDITIONS_HELP)
     pl.add_argument("--condition", type=_count(0), default=0, help="predicted: which condition")
     pl.add_argument("--n", type=_count(1), default=100, help="predicted: random move sequences")
-    pl.add_argument("--seed", type=int, default=0)
-    pl.add_argument("--out", default="figure.png")
+    pl.add_argument("--seed", type=int, default=0, help="predicted: seed of the random sequences")
+    pl.add_argument("--out", default="figure.png", help="the image file to write")
     _executor_options(pl)
     pl.set_defaults(func=cmd_plot)
     return ap
@@ -571,6 +592,24 @@ def main(argv=None) -> int:
     except LacectlError as e:      # bad input; anything else is a bug and keeps its traceback
         print(f"lacectl: error: {e}", file=sys.stderr)
         return 2
+    except OSError as e:           # the operating system refused a file or folder: say which and why
+        print(f"lacectl: error: {os_error_text(e)}", file=sys.stderr)
+        return 2
+    except MemoryError:
+        print("lacectl: error: out of memory: the run asks for more memory than this machine has "
+              "(fewer conditions, episodes or links?)", file=sys.stderr)
+        return 2
+
+
+OS_ERROR_CAUSES = {errno.EEXIST: "exists and is not a folder", errno.ENOTDIR: "a part of the path is not a folder",
+                   errno.EACCES: "permission denied", errno.EPERM: "not permitted here",
+                   errno.ENOSPC: "no space left on the device", errno.EROFS: "on a read-only file system"}
+
+
+def os_error_text(e: OSError) -> str:
+    """'<path>: <what>' for an OSError (the path it names, else its own text)."""
+    cause = OS_ERROR_CAUSES.get(e.errno, e.strerror or type(e).__name__)
+    return f"{e.filename}: {cause}" if e.filename else f"{cause} ({e})"
 
 
 if __name__ == "__main__":

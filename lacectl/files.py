@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import re
 import zipfile
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -279,3 +280,14 @@ def require_keys(data: dict, keys, path, what: str, error=FileFormatError) -> di
         raise error(f"{what} {path}: missing {', '.join(repr(k) for k in missing)} "
                     f"(it holds {sorted(map(str, data)) or 'nothing'})")
     return data
+
+
+@contextmanager
+def writing(path):
+    """Name `path` in an OSError raised while writing it: a full disk's error names no file of its own."""
+    try:
+        yield
+    except OSError as e:
+        if e.filename is not None or e.errno is None:
+            raise
+        raise type(e)(e.errno, e.strerror, str(path)) from e

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from lacectl.errors import ConfigError, FileFormatError
-from lacectl.files import npz_json, read_npz
+from lacectl.files import npz_json, read_npz, writing
 from lacectl.run.records import LacePoses, MoveRecord
 from lacectl.sim.scene import SceneConfig
 from lacectl.sim.system import Observation
@@ -78,7 +78,8 @@ def save_trajectory(traj, path) -> Path:
     arrays.update(_poses_arrays(traj.links, "links"))
     arrays.update(_poses_arrays(traj.frames, "frames"))
     path.parent.mkdir(parents=True, exist_ok=True)
-    np.savez_compressed(path, header=np.array(json.dumps(header)), **arrays)
+    with writing(path):
+        np.savez_compressed(path, header=np.array(json.dumps(header)), **arrays)
     return path
 
 
