@@ -90,8 +90,9 @@ class EpisodeLoop:
         self._finish()
 
     def step(self, move, info=None):
-        """Execute one move (a Move or its (2, 4) / (8,) numbers); returns (observation, MoveResult),
-        or (None, None) where the move was invalid and the episode ended."""
+        """Execute one move (a Move or its (2, 4) / (8,) numbers), keeping `info` (the policy's, plain data) with it
+        in its MoveRecord; returns (observation, MoveResult), or (None, None) where the move was invalid and the
+        episode ended."""
         if self.done:
             raise RuntimeError("step() after the episode ended: call start()")
         t, traj = self.t, self.trajectory
