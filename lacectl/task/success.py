@@ -21,20 +21,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from lacectl.sim.lace_geometry import N_KEYPOINTS
-from lacectl.task.knots import FIRST_THROW_LINK, check_first_throw, knot_invariants
+from lacectl.task.knots import FIRST_THROW_LINK, check_first_throw, knot_invariants, lace_halves
 
 MID = N_KEYPOINTS // 2  # keypoint 27 is the middle of the connector
 FIRST_THROW_REACH = 0.15  # m from the shoe top's centre: a throw tight against the shoe, not a wrap in the air
 
 
-def lace_halves(keypoints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Left lace (tip to shoe) and right lace (shoe to tip) as keypoint curves."""
-    return keypoints[:MID + 1], keypoints[MID:]
-
-
 def stage1_success(obs, gripper_lace_contacts: np.ndarray, shoe_top: float) -> tuple[bool, str]:
     """Both laces lifted, each by its own gripper. Returns (success, why not)."""
-    halves = lace_halves(obs.keypoints)
+    halves = lace_halves(obs.keypoints, MID)
     for arm, (name, curve) in enumerate(zip(("left", "right"), halves)):
         if not gripper_lace_contacts[arm, arm]:
             return False, f"{name} gripper does not touch the {name} lace"
@@ -101,8 +96,9 @@ def laces_wrap(a: np.ndarray, b: np.ndarray, view=(0.0, 0.0, 1.0)) -> bool:
 
 
 def tie_success(obs, views=((1.0, 0, 0), (0, 1.0, 0), (0, 0, 1.0))) -> bool:
-    """The full tie: the laces wrap each other seen along some axis."""
-    a, b = lace_halves(obs.keypoints)
+    """The full tie: the laces wrap each other seen along some axis (|sum of signs| does not depend on
+    which way each lace runs)."""
+    a, b = lace_halves(obs.keypoints, MID)
     return any(laces_wrap(a, b, v) for v in views)
 
 
