@@ -4,7 +4,7 @@ import pytest
 
 from lacectl.task.cost import DemonstrationCost
 from lacectl.run.trajectory import Trajectory
-from lacectl.task.success import crossings, gauss_code, laces_wrap
+from lacectl.task.success import crossings, gauss_word, laces_wrap
 
 
 def twisted_pair(half_turns, n=200, radius=0.05, length=1.0, handed=1):
@@ -38,7 +38,7 @@ def test_handedness_flips_the_sign_and_alternates_over_under():
     s1 = {x.sign for x in crossings(a, b, (1, 0, 0))}
     s2 = {x.sign for x in crossings(c, d, (1, 0, 0))}
     assert s1 == {-s for s in s2}
-    code = gauss_code(a, b, (1, 0, 0))
+    code = gauss_word(a, b, (1, 0, 0))
     assert code.split()[0][0] != code.split()[1][0]      # over then under, as a twist goes
     assert code.count("+") + code.count("-") == 2
 
@@ -48,7 +48,7 @@ def test_a_single_crossing_is_not_a_wrap():
     b = np.c_[np.zeros(10), np.linspace(-1, 1, 10), np.full(10, 0.1)]
     cs = crossings(a, b, (0, 0, 1))
     assert len(cs) == 1 and not cs[0].a_over
-    assert gauss_code(a, b, (0, 0, 1)).startswith("U1")
+    assert gauss_word(a, b, (0, 0, 1)).startswith("U1")
 
 
 class _Obs:

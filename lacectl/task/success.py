@@ -83,8 +83,9 @@ def crossings(a: np.ndarray, b: np.ndarray, view=(0.0, 0.0, 1.0)) -> list[Crossi
     return out
 
 
-def gauss_code(a: np.ndarray, b: np.ndarray, view=(0.0, 0.0, 1.0)) -> str:
-    """Crossings along lace a in order: O/U (a over or under), crossing number, sign."""
+def gauss_word(a: np.ndarray, b: np.ndarray, view=(0.0, 0.0, 1.0)) -> str:
+    """The crossings of lace a with lace b as a Gauss word, a string: along a in order, O/U (a over or under),
+    crossing number, sign. (task.knots.gauss_code is a GaussCode of one closed curve.)"""
     cs = sorted(crossings(a, b, view), key=lambda c: c.i)
     return " ".join(f"{'O' if c.a_over else 'U'}{k + 1}{'+' if c.sign > 0 else '-'}"
                     for k, c in enumerate(cs))
