@@ -97,10 +97,10 @@ def laces_wrap(a: np.ndarray, b: np.ndarray, view=(0.0, 0.0, 1.0)) -> bool:
 
 
 def tie_success(obs, views=((1.0, 0, 0), (0, 1.0, 0), (0, 0, 1.0))) -> bool:
-    """The full tie: the laces wrap each other seen along some axis (|sum of signs| does not depend on
-    which way each lace runs)."""
+    """The full tie: the laces wrap each other seen along some axis. Lace a runs tip to shoe here, so the
+    shoe point both halves share ends a's last segment, which `crossings` leaves out (not a crossing)."""
     a, b = lace_halves(obs.keypoints, MID)
-    return any(laces_wrap(a, b, v) for v in views)
+    return any(laces_wrap(a[::-1], b, v) for v in views)
 
 
 def laces_lifted(system, obs) -> tuple[bool, str]:
