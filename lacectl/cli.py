@@ -114,7 +114,7 @@ def cmd_demo(args) -> int:
             return move
 
     traj = rollout(system, Narrated(), ic, task=Task(ends), callback=recorder,
-                   frame_every=REPLAY_FRAME_EVERY if args.save else None)
+                   pose_every=REPLAY_POSE_EVERY if args.save else None)
     if traj.moves:
         _print_move_result(traj.observations[-1])
     wall = time.perf_counter() - t0
@@ -167,7 +167,7 @@ def cmd_cost(args) -> int:
     return 0
 
 
-REPLAY_FRAME_EVERY = 0.05      # sim seconds between the poses a saved trajectory keeps for its replay
+REPLAY_POSE_EVERY = 0.05       # sim seconds between the poses a saved trajectory keeps for its replay
 
 THESIS_TABLE_3_1 = {"open-loop": 38, "closed-loop": 77}   # Drake, stage 1, the thesis's 100 conditions
 
@@ -200,7 +200,7 @@ def cmd_benchmark(args) -> int:
                       f"conditions {args.conditions}, {ex.name} executor with {ex.workers} workers", flush=True)
                 stem = out / results_name(demo.name, args.stage, set_name)   # its episodes: <stem>.episodes.jsonl
                 res = evaluate(demo, args.conditions, stage=args.stage, executor=ex, backend=backend,
-                               keep_trajectories=args.keep, frame_every=REPLAY_FRAME_EVERY if args.keep else None,
+                               keep_trajectories=args.keep, pose_every=REPLAY_POSE_EVERY if args.keep else None,
                                progress=Progress(), journal=stem, resume=args.resume)
                 res.to_json(stem.with_suffix(".json"))
                 res.to_csv(stem.with_suffix(".csv"))

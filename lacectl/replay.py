@@ -97,7 +97,7 @@ def replay_timeline(traj) -> dict:
 
 
 def export_replay(traj, path, *, title: str | None = None, progress=None) -> Path:
-    """Write `traj` (a Trajectory with its poses: Trajectory.load, or rollout(..., frame_every=...)) as a
+    """Write `traj` (a Trajectory with its poses: Trajectory.load, or rollout(..., pose_every=...)) as a
     self-contained HTML replay at `path`; returns the path. progress(done, total, sim_s) per pose sample."""
     animation, commands, geometry, MPath, umsgpack = _meshcat()
     poses = traj.frames or traj.links

@@ -21,6 +21,6 @@ def demo():
 def stage1():
     """The MuJoCo stage-1 demonstration (about 0.2 s), with the poses between moves kept (for replays and files)."""
     s = lacectl.make_system("mujoco")
-    traj = lacectl.run_demonstration(s, stage=1, frame_every=0.1)
+    traj = lacectl.run_demonstration(s, stage=1, pose_every=0.1)
     s.close()
     return traj

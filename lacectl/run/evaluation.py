@@ -297,7 +297,7 @@ def recorded_backends(executor, cost) -> dict:
 
 def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = None, executor="process",
              workers=None, backend: str | None = None, scene=None, address=None, cost="default",
-             keep_trajectories: bool = False, frame_every: float | None = None, progress=None,
+             keep_trajectories: bool = False, pose_every: float | None = None, progress=None,
              name: str | None = None, journal=None, resume: bool = False) -> Results:
     """Run `policy` from every condition and collect the results.
 
@@ -308,7 +308,7 @@ def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = Non
     open, for many evaluations). backend: default the one the policy, executor or cost records.
     cost: 'default' (the shipped one, if any), a DemonstrationCost, or None.
     keep_trajectories: keep each episode's Trajectory (Results.trajectories), with the poses between moves every
-    `frame_every` sim seconds where given (for a replay). progress(done, total, successes, elapsed_s) is called
+    `pose_every` sim seconds where given (for a replay). progress(done, total, successes, elapsed_s) is called
     per episode.
     journal: a results stem (journal_paths): each episode is written to `<stem>.episodes.jsonl` as it finishes
     (its trajectory, if kept, to `<stem>-trajectories/`), so an interrupted evaluation keeps what finished;
@@ -329,7 +329,7 @@ def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = Non
         if cost != "default":
             raise ConfigError(f"cost = {cost!r}: expected 'default', a DemonstrationCost or None")
         cost = DemonstrationCost.shipped(backend, stage)
-    jobs = [Job(i, pol, c, task.without_cost(), frame_every if keep_trajectories else None)
+    jobs = [Job(i, pol, c, task.without_cost(), pose_every if keep_trajectories else None)
             for i, c in enumerate(conds)]
     owned = isinstance(executor, str)
     ex = make_executor(executor, workers, backend, scene, address) if owned else executor
@@ -345,7 +345,7 @@ def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = Non
                    "conditions_digest": fingerprint([c.offsets for c in conds]), "backend": backend,
                    "scene_digest": fingerprint(getattr(getattr(ex, "scene", None), "to_yaml", lambda: None)()),
                    "cost_digest": fingerprint(None if cost is None else cost.references),
-                   "trajectories": [keep_trajectories, frame_every if keep_trajectories else None]}
+                   "trajectories": [keep_trajectories, pose_every if keep_trajectories else None]}
             log = EpisodeLog(path, run, len(jobs), resume=resume, folder=folder if keep_trajectories else None)
         results = run_jobs(ex, jobs, cost, progress, trajectories, log)
     finally:

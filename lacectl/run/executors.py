@@ -42,7 +42,7 @@ class Job:
     policy: object
     condition: object          # InitialCondition, or None for the nominal start
     task: object               # lacectl.task.Task
-    frame_every: float | None = None   # sim seconds between the poses a replay draws (None: per move only)
+    pose_every: float | None = None   # sim seconds between the poses a replay draws (None: per move only)
 
 
 @dataclass
@@ -96,7 +96,7 @@ class _EpisodeRunner:
         self.count += 1
         t0 = time.perf_counter()
         try:
-            traj = rollout(self.system, job.policy, job.condition, task=job.task, frame_every=job.frame_every)
+            traj = rollout(self.system, job.policy, job.condition, task=job.task, pose_every=job.pose_every)
             err = ""
         except Exception:   # a bug in a policy must not end a long run; report it per episode
             traj, err = None, traceback.format_exc(limit=3)

@@ -30,15 +30,15 @@ class EpisodeLoop:
     """A Task on a system, one move at a time: start(ic), then step(move) until `done`.
 
     Every observation's lace link and gripper poses are kept (`Trajectory.links`), enough to redraw the
-    episode; with `frame_every` (sim seconds) poses between them too (`Trajectory.frames`), for a smooth replay."""
+    episode; with `pose_every` (sim seconds) poses between them too (`Trajectory.frames`), for a smooth replay."""
 
-    def __init__(self, system, task: Task, callback=None, frame_every: float | None = None):
-        if frame_every is not None and not (np.isfinite(frame_every) and frame_every > 0):
-            raise ValueError(f"frame_every = {frame_every!r}: expected a positive number of sim seconds or None")
-        self.system, self.task, self.callback, self.frame_every = system, task, callback, frame_every
+    def __init__(self, system, task: Task, callback=None, pose_every: float | None = None):
+        if pose_every is not None and not (np.isfinite(pose_every) and pose_every > 0):
+            raise ValueError(f"pose_every = {pose_every!r}: expected a positive number of sim seconds or None")
+        self.system, self.task, self.callback, self.pose_every = system, task, callback, pose_every
         self.trajectory = Trajectory()
         self.ended = True
-        self._next_frame = 0.0
+        self._next_pose = 0.0
 
     @property
     def t(self) -> int:
@@ -69,20 +69,20 @@ class EpisodeLoop:
             traj.links[-1] = poses
         else:
             traj.links.append(poses)
-        if self.frame_every is not None:
+        if self.pose_every is not None:
             if replace and traj.frames and traj.frames[-1].time >= poses.time - 1e-12:
                 traj.frames[-1] = poses
             else:
                 traj.frames.append(poses)
-            self._next_frame = poses.time + self.frame_every
+            self._next_pose = poses.time + self.pose_every
 
     def _on_update(self, system) -> None:
         if self.callback is not None:
             self.callback(system)
-        if system.sim_time() >= self._next_frame - 1e-9:
+        if system.sim_time() >= self._next_pose - 1e-9:
             poses = LacePoses.of(system, self.t)
             self.trajectory.frames.append(poses)
-            self._next_frame = max(self._next_frame + self.frame_every, poses.time + 0.5 * self.frame_every)
+            self._next_pose = max(self._next_pose + self.pose_every, poses.time + 0.5 * self.pose_every)
 
     def fail(self, why: str) -> None:
         """End the episode here with reason `why`."""
@@ -102,7 +102,7 @@ class EpisodeLoop:
             self.fail(f"move {t}: invalid move: {e}")
             return None, None
         wall = time.perf_counter()
-        res = self.system.move(move, callback=self.callback if self.frame_every is None else self._on_update)
+        res = self.system.move(move, callback=self.callback if self.pose_every is None else self._on_update)
         obs = self.system.observe()
         record = MoveRecord(move=move.vector, name=move.name, policy_info=info, settled=res.settled,
                             contacts=res.max_contacts, grip_force=res.max_grip_force,
@@ -143,12 +143,12 @@ class EpisodeLoop:
 
 
 def rollout(system, policy, ic=None, *, task: Task | None = None, callback=None,
-            frame_every: float | None = None) -> Trajectory:
+            pose_every: float | None = None) -> Trajectory:
     """Run `policy` from initial condition `ic` in `task` (default: the task the policy names, or its
-    moves with no stage judged); `callback(system)` is called at every setpoint update; `frame_every`
+    moves with no stage judged); `callback(system)` is called at every setpoint update; `pose_every`
     (sim seconds) keeps the poses between moves too, for a replay (see EpisodeLoop)."""
     task = Task.for_policy(policy) if task is None else task
-    loop = EpisodeLoop(system, task, callback, frame_every)
+    loop = EpisodeLoop(system, task, callback, pose_every)
     obs = loop.start(ic)
     policy.reset(obs, system)
     while not loop.done:
@@ -170,9 +170,9 @@ def _move_and_info(acted) -> tuple:
 
 
 def run_demonstration(system, demonstration="", ic=None, stage="all", callback=None,
-                      frame_every: float | None = None) -> Trajectory:
+                      pose_every: float | None = None) -> Trajectory:
     """Run a demonstration (default: the backend's open-loop one) through `stage`, judging each stage."""
     from lacectl.controllers.demonstration import Demonstration
     demo = (demonstration if isinstance(demonstration, Demonstration)
             else Demonstration.load(demonstration or f"{system.info.backend}-open-loop"))
-    return rollout(system, demo.policy(stage), ic, task=demo.task(stage), callback=callback, frame_every=frame_every)
+    return rollout(system, demo.policy(stage), ic, task=demo.task(stage), callback=callback, pose_every=pose_every)

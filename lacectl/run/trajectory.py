@@ -26,7 +26,7 @@ class Trajectory:
     failures: list = field(default_factory=list)       # every failure, in order
     costs: np.ndarray | None = None                    # demonstration cost per observation
     links: list = field(default_factory=list)          # per observation, both laces' links (see LacePoses)
-    frames: list = field(default_factory=list)         # LacePoses every `frame_every` sim seconds, if asked
+    frames: list = field(default_factory=list)         # LacePoses every `pose_every` sim seconds, if asked
     meta: dict = field(default_factory=dict)           # backend, scene, stage ends, initial condition
 
     moves = _per_move("move", "the move's (8,) numbers")
