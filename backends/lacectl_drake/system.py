@@ -326,7 +326,7 @@ class DrakeShoeSystem(ShoeSystem):
                 return
             self._time += self.dt
 
-    def _gripper_speeds2(self):
+    def _gripper_speeds_squared(self):
         v = self.plant.GetVelocities(self.plant_context)
         return [float(v[i:i + 3] @ v[i:i + 3]) for i in self._grip_v_index]
 
@@ -338,7 +338,7 @@ class DrakeShoeSystem(ShoeSystem):
         if not np.all(np.isfinite(v)):
             return "state is not finite"
         vmax2 = self.scene.sim.max_speed ** 2
-        for name, s2 in zip(NAMES, self._gripper_speeds2()):
+        for name, s2 in zip(NAMES, self._gripper_speeds_squared()):
             if s2 > vmax2:
                 return f"{name} gripper diverged: speed {math.sqrt(s2):.3g} m/s"
         for name, idx in zip(NAMES, self._lace_v_index):

@@ -323,7 +323,7 @@ class MuJoCoShoeSystem(ShoeSystem):
         mujoco.mj_step(self.model, self.data, nstep=steps)
         self._time += steps * self.dt
 
-    def _gripper_speeds2(self):
+    def _gripper_speeds_squared(self):
         v = self.data.qvel[self._grip_dof]
         return (v * v).sum(axis=1).tolist()
 

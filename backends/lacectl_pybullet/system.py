@@ -282,7 +282,7 @@ class PyBulletShoeSystem(ShoeSystem):
             step_simulation(physicsClientId=cid)
             self._time += self.dt
 
-    def _gripper_speeds2(self):
+    def _gripper_speeds_squared(self):
         vels = [self.client.getBaseVelocity(gr.body)[0] for gr in self.grippers]
         return [v[0] * v[0] + v[1] * v[1] + v[2] * v[2] for v in vels]
 

@@ -215,13 +215,14 @@ class ShoeSystem(abc.ABC):
         """Up to `duration` sim seconds of control updates: advance the setpoints, hand them to the
         engine, watch for divergence, stop once settled (if asked), step the physics. The largest
         gripper-lace force and joint excess are sampled at every update."""
-        per_update, settle2 = self._per_update, self.scene.controller.settle_speed ** 2
+        per_update, settle_speed_squared = self._per_update, self.scene.controller.settle_speed ** 2
         n_steps = int(round(duration / self.dt))
-        peaks, t0, interval = [0, 0.0, 0.0], self._time, per_update * self.dt
+        t0, interval = self._time, per_update * self.dt
+        res = MoveResult(False, False, "", 0.0, 0)    # its peaks (max_...) rise at every update
 
         def result(settled, diverged, reason):
-            return MoveResult(settled, diverged, reason, self._time - t0, peaks[0],
-                              max_grip_force=peaks[1], max_joint_excess=peaks[2])
+            res.settled, res.diverged, res.reason, res.duration = settled, diverged, reason, self._time - t0
+            return res
         self._begin_run()
         for k in range(-(-n_steps // per_update)):
             for sp in self.setpoints:
@@ -230,14 +231,14 @@ class ShoeSystem(abc.ABC):
             if callback is not None:
                 callback(self)
             if k:
-                peaks[0] = max(peaks[0], self.contacts())
+                res.max_contacts = max(res.max_contacts, self.contacts())
                 reason = self._watch(interval)
                 if reason:
                     return result(False, True, reason)
-                peaks[1] = max(peaks[1], float(self.gripper_lace_forces().max()))
-                peaks[2] = max(peaks[2], self.joint_excess())
+                res.max_grip_force = max(res.max_grip_force, float(self.gripper_lace_forces().max()))
+                res.max_joint_excess = max(res.max_joint_excess, self.joint_excess())
                 if (stop_when_settled and all(sp.reached for sp in self.setpoints)
-                        and all(v < settle2 for v in self._gripper_speeds2())):
+                        and all(v < settle_speed_squared for v in self._gripper_speeds_squared())):
                     reason = self._divergence()
                     return result(False, True, reason) if reason else result(True, False, "settled")
             self._advance(min(per_update, n_steps - k * per_update))
@@ -289,7 +290,7 @@ class ShoeSystem(abc.ABC):
         """Step the physics `steps` timesteps with the gripper control applied; advance `self._time`."""
 
     @abc.abstractmethod
-    def _gripper_speeds2(self) -> list:
+    def _gripper_speeds_squared(self) -> list:
         """Each gripper's squared linear speed (m^2/s^2), left then right."""
 
     @abc.abstractmethod
