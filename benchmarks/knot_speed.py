@@ -4,13 +4,16 @@ Writes benchmarks/results/knot_speed.json. Usage: python benchmarks/knot_speed.p
 """
 import json
 import os
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from lacectl.task import knot_curves as kc
 from lacectl.task import knots as K
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))   # the hand-built curves live there
+import knot_curves as kc  # noqa: E402
 
 OUT = Path(__file__).resolve().parent / "results" / "knot_speed.json"
 CALLS, REPEATS = 50, 3

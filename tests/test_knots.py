@@ -10,9 +10,10 @@ crossing and one full wrap.
 import numpy as np
 import pytest
 
+import knot_curves as kc
 from lacectl.errors import ConfigError
-from lacectl.task import knot_curves as kc
 from lacectl.task import knots as K
+from lacectl.task.invariants import _v3_by_triples
 
 SHOE_TOP = np.array([0.0, 0.0, 0.6])
 
@@ -176,7 +177,7 @@ def test_v3_matrix_formula_equals_the_sum_over_triples():
         walk = np.cumsum(rng.normal(size=(35, 3)), axis=0)
         for seed in range(3):
             code = K.gauss_code(walk, seed)
-            assert K.vassiliev_v3(code) == K._v3_by_triples(code)
+            assert K.vassiliev_v3(code) == _v3_by_triples(code)
             n_checked += len(code.without_kinks()) >= 3
     assert n_checked > 40
 

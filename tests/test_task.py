@@ -142,7 +142,7 @@ class _Keypoints:
 def test_the_first_throw_is_judged_by_linking_near_the_shoe(system):
     """Stage 2's check on hand-built laces over this shoe: wrapped once passes, crossed once and untouched
     do not, and a wrap lifted far above the shoe is not a throw at the shoe."""
-    from lacectl.task.knot_curves import two_laces
+    from knot_curves import two_laces
     from lacectl.task.knots import whole_lace
     judge = lambda kp: Task.judge(2, system, _Keypoints(kp))  # noqa: E731
     top = system.scene.shoe.center[2] + system.scene.shoe.radius

@@ -1,4 +1,4 @@
-"""Hand-built curves with known topology, to test and calibrate lacectl.task.knots.
+"""Hand-built curves with known topology, to test and calibrate lacectl.task.knots (tests/test_knots.py).
 
 Closed knots come from standard parametrisations; `long_knot` opens one into a lace-like
 open curve whose two ends leave far out to the left and right, `connected_sum` strings
