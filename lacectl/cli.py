@@ -22,8 +22,9 @@ from lacectl.task.task import STAGES, Task
 from lacectl.run.executors import make_executor
 from lacectl.run.journal import Interrupted, interrupted
 from lacectl.run.rollout import rollout
+from lacectl.run.tables import benchmark_table, thesis_row
 from lacectl.errors import ConfigError, LacectlError
-from lacectl.text import console_text, md_cell, md_text
+from lacectl.text import console_text
 from lacectl.sim.scene import SceneConfig
 
 
@@ -169,16 +170,6 @@ def cmd_cost(args) -> int:
 
 REPLAY_POSE_EVERY = 0.05       # sim seconds between the poses a saved trajectory keeps for its replay
 
-THESIS_TABLE_3_1 = {"open-loop": 38, "closed-loop": 77}   # Drake, stage 1, the thesis's 100 conditions
-
-
-def _thesis_row(demo, res, stage) -> int | None:
-    """The thesis's Table 3.1 figure beside a row, only where it compares: its demonstration's kind, stage 1,
-    all 100 of the benchmark set (the thesis's own 100 conditions are not ours, but play the same role)."""
-    builtin = demo.name in (f"{res.backend}-open-loop", f"{res.backend}-closed-loop")
-    return THESIS_TABLE_3_1.get(demo.kind) if builtin and str(stage) == "1" and res.conditions == "benchmark" else None
-
-
 def cmd_benchmark(args) -> int:
     from pathlib import Path
     from lacectl.run.evaluation import evaluate, journal_paths, results_name
@@ -204,14 +195,14 @@ def cmd_benchmark(args) -> int:
                                progress=Progress(), journal=stem, resume=args.resume)
                 res.to_json(stem.with_suffix(".json"))
                 res.to_csv(stem.with_suffix(".csv"))
-                rows.append((res, _thesis_row(demo, res, args.stage)))
+                rows.append((res, thesis_row(demo, res, args.stage)))
                 print(f"  wrote {stem}.json and .csv", flush=True)
                 if args.keep:          # written as the episodes finished
                     print(f"  wrote {len(res.trajectories)} trajectories to {journal_paths(stem)[1]}/ "
                           f"(lacectl replay FILE --html OUT.html)", flush=True)
         finally:
             ex.close()
-    table = _table(rows, args, backend)
+    table = benchmark_table(rows, backend, args.stage, args.conditions)
     (out / "table.md").write_text(table + "\n")
     print("\n" + table)
     return 0
@@ -328,70 +319,27 @@ def cmd_plot(args) -> int:
         print(f"A = {labels[0]}: {a.successes()} / {a.n}; B = {labels[1]}: {b.successes()} / {b.n}; wrote {args.out}")
         return 0
     if args.figure == "predicted":
-        from lacectl.ais.analysis import predicted_vs_true
+        from lacectl.ais.figures import predicted_figure
         from lacectl.controllers.mpc import AISMPC
-        from lacectl.plots import plot_predicted_vs_true
         cond = _condition(args)                       # the arguments first, before any file is read
         data = AISDataset.load(args.data)
         mpc = AISMPC.from_checkpoint(args.models[0], horizon=data.horizon, demonstration=data.meta["demonstration"])
         ex = make_executor(args.executor, args.workers, agreed_backend(dataset=data.meta.get("backend", "")),
                            address=args.address)
         try:
-            d = predicted_vs_true(mpc, cond, data.cost, ex, n=args.n, seed=args.seed)
+            d, corr = predicted_figure(mpc, Path(args.models[0]).name, cond, data.cost, ex, args.n, args.seed,
+                                       args.out)
         finally:
             ex.close()
-        corr = np.corrcoef(d["true"], d["predicted"])[0, 1]
-        plot_predicted_vs_true(d, args.out, f"{Path(args.models[0]).name}, {cond.label}: correlation {corr:.2f}")
         print(f"{args.n} sequences: correlation of predicted and true cost {corr:.3f}; the MPC's plan: predicted "
               f"{d['mpc_predicted']:.4g}, true {d['mpc_true']:.4g} (random: true median {np.median(d['true']):.4g}, "
               f"min {np.min(d['true']):.4g}); wrote {args.out}")
         return 0
-    from lacectl.ais.training import load_trained, nstep_errors
-    from lacectl.plots import plot_nstep
-    data = AISDataset.load(args.data)
-    errors = {}
-    for m in args.models:
-        model, ckpt = load_trained(m, data)
-        test = np.asarray(ckpt["split"]["test"])
-        tc = ckpt["train_config"]
-        label = f"{Path(m).name}: {tc['steps']}-step" + (f", {'+'.join(tc['augment'])}" if tc["augment"] else "")
-        errors[label] = nstep_errors(model, data, test)
-        print(label + ": " + ", ".join(f"n={n}: {c:.3g}" for n, c in zip(errors[label]["n"], errors[label]["cost"])))
-    plot_nstep(errors, args.out)
+    from lacectl.ais.figures import nstep_figure
+    for label, e in nstep_figure(args.models, AISDataset.load(args.data), args.out).items():
+        print(label + ": " + ", ".join(f"n={n}: {c:.3g}" for n, c in zip(e["n"], e["cost"])))
     print(f"wrote {args.out}")
     return 0
-
-
-def _table(rows, args, backend) -> str:
-    """The benchmark's Markdown table; names and failure texts (from files) escaped as literal text."""
-    head = (f"Successes out of N (thesis Table 3.1 analog): backend {md_text(backend)}, "
-            f"stage {md_text(args.stage)}, conditions {md_text(args.conditions)}\n\n")
-    stages = sorted({s for res, _ in rows for e in res.episodes for s in e.success})
-    per_stage = len(stages) > 1
-    lines = ["| Parameterization | Policy | Successes |" + "".join(f" Stage {s} |" for s in stages if per_stage)
-             + " Thesis (Drake) | Mean final cost | Largest grip force, joint excess | Episodes/s | Most common failure |",
-             "|---|---|---|" + "---|" * (len(stages) if per_stage else 0) + "---|---|---|---|---|"]
-    for res, thesis in rows:
-        s = res.summary()
-        fail = next(iter(s["failures"].items()), None)
-        cost = "-" if s["mean_final_cost"] is None else f"{s['mean_final_cost']:.3g}"
-        lines.append(f"| {md_cell(res.kind)} | {md_cell(res.policy)} | {res.successes()} / {res.n} |"
-                     + "".join(f" {res.successes(st)} |" for st in stages if per_stage)
-                     + f" {'-' if thesis is None else f'{thesis} / 100'} | {cost} | {_peaks(s)} | {s['episodes_per_s']:.2f} | "
-                     f"{'-' if fail is None else md_cell(f'{fail[0]} ({fail[1]})')} |")
-    if per_stage:      # where each policy's episodes failed, grouped by stage
-        for res, _ in rows:
-            lines.append(f"\n{md_text(res.policy)}, failures by where they happened (an episode can fail in several "
-                         "places):")
-            for where, reasons in res.failures_by_stage().items():
-                lines += [f"- {md_text(where)}: {md_text(why)} ({n})" for why, n in reasons.items()]
-    return head + "\n".join(lines)
-
-
-def _peaks(summary) -> str:
-    """The largest gripper-lace normal force and joint-limit excess over every episode, or '-' (not measured)."""
-    f, x = summary.get("max_grip_force_N"), summary.get("max_joint_excess_rad")
-    return "-" if f is None else f"{f:.0f} N, {x:.3f} rad"
 
 
 def _fmt(a):

@@ -15,17 +15,12 @@ generation (common random numbers). A checkpoint is written after every
 generation; a run killed at any point and resumed ends exactly where the
 uninterrupted run ends.
 
-The checkpoint is plain data, never a pickle: every generation's candidates and
-fitnesses, numpy's random state before each ask and tell, pycma's seed, and the
-record (checkpoint.npz, read with lacectl.files.read_npz). Resuming rebuilds
-pycma's state by replaying those asks and tells from the seed, which gives the
-same state bit for bit (each replayed ask is checked against the recorded
-candidates), so no code from the file ever runs.
+The checkpoint (lacectl.search_checkpoint: plain data, never a pickle, replayed
+into pycma's state bit for bit) and the record (lacectl.search_log: history.json,
+history.csv, the convergence plot) live in modules of their own; this one is the loop.
 """
 from __future__ import annotations
 
-import csv
-import json
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -34,11 +29,10 @@ from typing import Callable
 import numpy as np
 
 from lacectl.errors import CheckpointError, ConfigError
+from lacectl.search_checkpoint import CHECKPOINT, Checkpoint
+from lacectl.search_log import Generation, history_rows, plot_convergence, recorded_backend, write_history
 
-CHECKPOINT = "checkpoint.npz"
-OLD_CHECKPOINT = "checkpoint.pkl"       # lacectl before the plain-data checkpoint: a pickle, never loaded
-FORMAT = "lacectl-cma-checkpoint-2"
-CHECKPOINT_KEYS = ("meta", "X", "f", "best_x", "rng_key", "rng_pos", "rng_has_gauss", "rng_gauss")
+__all__ = ["CHECKPOINT", "CMAPolicySearch", "CMASearch", "Generation", "SearchConfig", "recorded_backend"]
 
 
 @dataclass
@@ -65,22 +59,6 @@ class SearchConfig:
             raise ConfigError(f"max_wall_time = {self.max_wall_time!r}: must be positive or None")
 
 
-@dataclass
-class Generation:
-    """One generation's record (one row of history.csv)."""
-    generation: int
-    evaluations: int
-    best: float
-    median: float
-    best_so_far: float
-    sigma: float
-    evals_per_s: float
-    success: float            # fraction of the generation's episodes that succeeded (nan if not a policy search)
-    best_success: float       # of the generation's best candidate
-    optimizer_s: float        # time in ask/tell
-    generation_s: float
-
-
 class CMASearch:
     """Minimize objective(generation, X) -> (fitness per row of X, info) with CMA-ES, checkpointing to `out`.
 
@@ -105,11 +83,7 @@ class CMASearch:
         self.best_x, self.best_f = self.x0.copy(), float("inf")
         self.elapsed = 0.0
         self.es = None
-        # what the checkpoint replays: per generation the candidates asked and their fitnesses, and
-        # numpy's global random state before the ES was made, then before every ask and every tell
-        self._asked: list[np.ndarray] = []
-        self._told: list[np.ndarray] = []
-        self._rng: list[tuple] = []
+        self.checkpoint = Checkpoint(self.out)
 
     # --- state -------------------------------------------------------------------
     def _new_es(self, seed=None):
@@ -122,103 +96,19 @@ class CMASearch:
         return cma.CMAEvolutionStrategy(np.clip(self.x0, self.lower, self.upper).tolist(), c.sigma0, opts)
 
     def save(self) -> None:
-        """Write checkpoint.npz (atomically) and the history; plain arrays and JSON only."""
+        """Write the checkpoint and the history (lacectl.search_checkpoint, lacectl.search_log)."""
         if self.out is None:
             return
-        import cma
-        self.out.mkdir(parents=True, exist_ok=True)
-        n, G = self.x0.size, len(self._asked)
-        lam = self._asked[0].shape[0] if G else 0
-        rows = [dict(vars(g)) for g in self.history]          # flat records: vars is asdict, 20x faster
-        meta = {"format": FORMAT, "fingerprint": self.fingerprint, "history": rows,
-                "best_f": self.best_f, "elapsed": self.elapsed, "cma": cma.__version__,
-                "cma_seed": _plain_seed(self.es.opts["seed"]) if self.es is not None else None}
-        states = (self._rng or [np.random.get_state()]) + [np.random.get_state()]
-        arrays = {"meta": np.array(json.dumps(meta)),
-                  "X": np.array(self._asked, dtype=float).reshape(G, lam, n),
-                  "f": np.array(self._told, dtype=float).reshape(G, lam),
-                  "best_x": np.asarray(self.best_x, dtype=float),
-                  "rng_key": np.array([st[1] for st in states], dtype=np.uint32),
-                  "rng_pos": np.array([st[2] for st in states], dtype=np.int64),
-                  "rng_has_gauss": np.array([st[3] for st in states], dtype=np.int64),
-                  "rng_gauss": np.array([st[4] for st in states], dtype=float)}
-        tmp = self.out / (CHECKPOINT + ".tmp")
-        with open(tmp, "wb") as fh:
-            np.savez(fh, **arrays)
-        tmp.replace(self.out / CHECKPOINT)          # atomic: a kill never leaves half a checkpoint
-        self._write_history(rows)
+        rows = history_rows(self.history)
+        self.checkpoint.save(self.fingerprint, rows, self.best_f, self.best_x, self.elapsed, self.es)
+        write_history(self.out, self.fingerprint, self.best_f, rows)
 
     def load(self) -> bool:
-        """Continue from the checkpoint in `out`, if there is one; False if there is none.
-
-        pycma's state is rebuilt by replaying the recorded asks and tells from the recorded seed and
-        random states (plain data: nothing in the file is run)."""
-        if self.out is None:
+        """Continue from the checkpoint in `out`, if there is one; False if there is none."""
+        resumed = self.checkpoint.load(self.fingerprint, self._new_es)
+        if resumed is None:
             return False
-        path, old = self.out / CHECKPOINT, self.out / OLD_CHECKPOINT
-        if not path.exists():
-            if old.exists():
-                raise CheckpointError(_old_checkpoint_message(old))
-            return False
-        from lacectl.files import npz_json, read_npz
-        what = "search checkpoint"
-        a = read_npz(path, what, CHECKPOINT_KEYS, CheckpointError)
-        state = npz_json(a, "meta", path, what, CheckpointError)
-        fmt = state.get("format")
-        if fmt != FORMAT:
-            raise CheckpointError(f"{path}: format {fmt!r}, expected {FORMAT!r}")
-        mine, theirs = self.fingerprint, state.get("fingerprint")
-        # a resumed run may extend its stopping criteria, nothing else
-        stop_keys = {"generations", "max_evaluations", "max_wall_time"}
-        strip = (lambda fp: {**fp, "config": {k: v for k, v in fp["config"].items() if k not in stop_keys}})
-        try:
-            strip(theirs)
-        except (TypeError, KeyError, AttributeError) as e:
-            raise CheckpointError(f"{path}: its fingerprint is not a search's ({type(e).__name__}: {e})") from e
-        if strip(mine) != strip(theirs):
-            diff = sorted(k for k in set(strip(mine)) | set(strip(theirs)) if strip(mine).get(k) != strip(theirs).get(k))
-            if "config" in diff:
-                diff += [f"config.{k}" for k in strip(mine)["config"]
-                         if strip(mine)["config"][k] != strip(theirs)["config"].get(k)]
-            raise CheckpointError(f"{path}: belongs to a different search (differs in {diff}); "
-                                  f"use another --out or delete it")
-        try:
-            history = [Generation(**g) for g in state["history"]]
-            best_f, elapsed, seed = float(state["best_f"]), float(state["elapsed"]), state["cma_seed"]
-        except (KeyError, TypeError, ValueError) as e:
-            raise CheckpointError(f"{path}: not a search checkpoint's record ({type(e).__name__}: {e})") from e
-        G, n = len(history), self.x0.size
-        X, f = a["X"], a["f"]
-        if not (X.ndim == 3 and X.shape[0] == G and X.shape[2] == n and f.shape == X.shape[:2]
-                and a["best_x"].shape == (n,) and a["rng_key"].shape == (2 * G + 2, 624)
-                and all(a[k].shape == (2 * G + 2,) for k in ("rng_pos", "rng_has_gauss", "rng_gauss"))):
-            raise CheckpointError(f"{path}: inconsistent arrays for {G} generations of {n} parameters "
-                                  f"({ {k: a[k].shape for k in CHECKPOINT_KEYS if k != 'meta'} })")
-        rng = [("MT19937", a["rng_key"][i].copy(), int(a["rng_pos"][i]), int(a["rng_has_gauss"][i]),
-                float(a["rng_gauss"][i])) for i in range(2 * G + 2)]
-        try:
-            np.random.set_state(rng[0])
-            es = self._new_es(seed)
-            for g in range(G):
-                es.stop()                   # as the loop does before every ask (stop_reason)
-                np.random.set_state(rng[1 + 2 * g])
-                asked = np.array(es.ask())
-                if not np.array_equal(asked, X[g]):
-                    import cma
-                    raise CheckpointError(f"{path}: replaying generation {g} did not give the recorded candidates "
-                                          f"(written with cma {state.get('cma')}, this is cma {cma.__version__}); "
-                                          f"resume it with that version, or start again in another --out")
-                np.random.set_state(rng[2 + 2 * g])
-                es.tell(list(X[g].copy()), f[g].tolist())
-            np.random.set_state(rng[-1])
-        except CheckpointError:
-            raise
-        except (ValueError, TypeError) as e:
-            raise CheckpointError(f"{path}: cannot be replayed ({type(e).__name__}: {e})") from e
-        self.es = es
-        self._asked, self._told, self._rng = [x.copy() for x in X], [v.copy() for v in f], rng[:-1]
-        self.history = history
-        self.best_x, self.best_f, self.elapsed = a["best_x"].copy(), best_f, elapsed
+        self.es, self.history, self.best_x, self.best_f, self.elapsed = resumed
         return True
 
     # --- the loop ------------------------------------------------------------------
@@ -240,13 +130,11 @@ class CMASearch:
         if resume:
             if not self.load():
                 raise CheckpointError(f"resume: no checkpoint in {self.out}")
-        elif self.out is not None and (self.out / CHECKPOINT).exists():
-            raise CheckpointError(f"{self.out / CHECKPOINT} exists: resume it, or choose another --out")
-        elif self.out is not None and (self.out / OLD_CHECKPOINT).exists():
-            raise CheckpointError(_old_checkpoint_message(self.out / OLD_CHECKPOINT))
+        else:
+            self.checkpoint.refuse_overwrite()
         if self.es is None:
             np.random.seed(self.config.seed)
-            self._asked, self._told, self._rng = [], [], [np.random.get_state()]
+            self.checkpoint.start()
             self.es = self._new_es()
             self.save()
         while not (why := self.stop_reason()):
@@ -268,9 +156,7 @@ class CMASearch:
         t1 = time.perf_counter()
         rng_tell = np.random.get_state()
         self.es.tell(list(X), f.tolist())
-        self._asked.append(X.copy())
-        self._told.append(f.copy())
-        self._rng += [rng_ask, rng_tell]
+        self.checkpoint.record(rng_ask, X, rng_tell, f)
         t_opt = t_ask + time.perf_counter() - t1
         i = int(np.argmin(f))
         if f[i] < self.best_f:
@@ -293,64 +179,6 @@ class CMASearch:
     @property
     def mean(self) -> np.ndarray:
         return np.array(self.es.mean) if self.es is not None else self.x0.copy()
-
-    # --- the record --------------------------------------------------------------
-    def _write_history(self, rows=None) -> None:
-        rows = [dict(vars(g)) for g in self.history] if rows is None else rows
-        (self.out / "history.json").write_text(json.dumps(
-            {"fingerprint": self.fingerprint, "best_fitness": self.best_f, "history": rows}, indent=1))
-        with open(self.out / "history.csv", "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(Generation.__dataclass_fields__))
-            w.writeheader()
-            w.writerows(rows)
-
-    def plot(self, path) -> Path:
-        """Best, median and best-so-far fitness and sigma per generation, as a PNG."""
-        from lacectl.plots import pyplot, save
-        plt = pyplot()
-        g = np.array([h.generation for h in self.history])
-        fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
-        for key, style in (("median", "-"), ("best", "-"), ("best_so_far", "--")):
-            a.plot(g, [getattr(h, key) for h in self.history], style, marker=".", label=key.replace("_", " "))
-        a.set_xlabel("generation")
-        a.set_ylabel("fitness (lower is better)")
-        a.set_yscale("log" if all(h.best > 0 for h in self.history) else "linear")
-        a.legend()
-        a.set_title("CMA-ES fitness")
-        b.plot(g, [h.sigma for h in self.history], marker=".", color="k", label="sigma")
-        b.set_xlabel("generation")
-        b.set_ylabel("sigma")
-        b.set_title("step size" + ("" if np.isnan(self.history[0].success) else " and success"))
-        if not np.isnan(self.history[0].success):
-            c = b.twinx()
-            c.plot(g, [h.success for h in self.history], marker=".", color="tab:green", label="success")
-            c.set_ylim(-0.05, 1.05)
-            c.set_ylabel("success on the generation's samples", color="tab:green")
-        return save(fig, path)
-
-
-def _plain_seed(seed):
-    """pycma's seed as JSON can hold it (it stores the one it drew when asked for a random one)."""
-    return seed.item() if isinstance(seed, np.generic) else seed
-
-
-def _old_checkpoint_message(path) -> str:
-    return (f"{path}: a search checkpoint in the old pickle format, which lacectl no longer loads (unpickling "
-            f"runs code from the file); its results (best.yaml, mean.yaml, history.json) stay readable. "
-            f"Start the search again in another --out, or delete {path.name} to start again here")
-
-
-def recorded_backend(out) -> str | None:
-    """The backend a search in folder `out` ran on, from its history.json (plain JSON); None if none."""
-    path = Path(out) / "history.json"
-    if not path.is_file():
-        return None
-    from lacectl.files import read_json
-    data = read_json(path, "search history", CheckpointError)
-    try:
-        return data.get("fingerprint", {}).get("backend")
-    except AttributeError as e:
-        raise CheckpointError(f"search history {path}: not a search history ({type(e).__name__}: {e})") from e
 
 
 class CMAPolicySearch(CMASearch):
@@ -431,5 +259,5 @@ class CMAPolicySearch(CMASearch):
         if self.out is not None and self.history:
             for which in ("best", "mean"):
                 self.best_demonstration(which).save(self.out / f"{which}.yaml")
-            self.plot(self.out / "convergence.png")
+            plot_convergence(self.history, self.out / "convergence.png")
         return self

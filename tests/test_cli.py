@@ -98,16 +98,16 @@ def test_search_command_checkpoints_resumes_and_its_best_policy_benchmarks(tmp_p
 
 
 def test_the_thesis_figure_stands_only_beside_its_own_setting():
-    from lacectl.cli import _thesis_row
+    from lacectl.run.tables import thesis_row
     from lacectl.controllers.demonstration import Demonstration
     from lacectl.run.evaluation import Results
     demo = Demonstration.load("pybullet-closed-loop")
     res = lambda conds: Results(demo.name, demo.kind, "1", conds, "pybullet", "serial", 1, 0.0)  # noqa: E731
-    assert _thesis_row(demo, res("benchmark"), 1) == 77
-    assert _thesis_row(demo, res("heldout"), 1) is None
-    assert _thesis_row(demo, res("benchmark[:2]"), 1) is None
-    assert _thesis_row(demo, res("benchmark"), "all") is None
-    assert _thesis_row(demo.with_policy(demo.full_policy, name="searched"), res("benchmark"), 1) is None
+    assert thesis_row(demo, res("benchmark"), 1) == 77
+    assert thesis_row(demo, res("heldout"), 1) is None
+    assert thesis_row(demo, res("benchmark[:2]"), 1) is None
+    assert thesis_row(demo, res("benchmark"), "all") is None
+    assert thesis_row(demo.with_policy(demo.full_policy, name="searched"), res("benchmark"), 1) is None
 
 
 def test_a_reason_with_a_pipe_stays_inside_its_table_cell():

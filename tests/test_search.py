@@ -72,6 +72,18 @@ def test_the_plain_data_checkpoint_rebuilds_pycma_bit_for_bit(tmp_path, elitist)
     assert np.array_equal(a.C, b.C) and np.array_equal(a.mean, b.mean) and a.sigma == b.sigma
 
 
+def test_a_checkpoint_written_before_the_split_resumes_to_the_same_end(tmp_path):
+    """tests/data/search-checkpoint-2.npz: 3 generations of _search(), written by lacectl before the checkpoint
+    had a module of its own (format lacectl-cma-checkpoint-2); resumed, it ends where the uninterrupted run ends."""
+    import shutil
+    from pathlib import Path
+    shutil.copy(Path(__file__).parent / "data" / "search-checkpoint-2.npz", tmp_path / "checkpoint.npz")
+    resumed = _search(tmp_path).run(resume=True, progress=None)
+    whole = _search().run(progress=None)
+    assert len(resumed.history) == 12 and _record(resumed) == _record(whole)
+    assert np.array_equal(resumed.best_x, whole.best_x)
+
+
 def test_bad_checkpoints_are_clear_errors(tmp_path):
     _search(tmp_path, generations=2).run(progress=None)
     with pytest.raises(CheckpointError, match="exists: resume it"):

@@ -2,7 +2,6 @@
 use them (the benchmark's Markdown table, the figures). The replay page is checked in tests/test_replay.py."""
 import json
 import re
-from argparse import Namespace
 
 import numpy as np
 
@@ -38,11 +37,10 @@ def _results(policy: str, failure: str) -> Results:
 
 def test_a_policy_name_or_failure_from_a_file_stays_in_its_table_cell():
     """A demonstration's name and its failure texts, with a newline, a '|' and HTML, make no row, cell or tag."""
-    from lacectl.cli import _table
+    from lacectl.run.tables import benchmark_table
     name = "evil | name\n| injected | row |\n<img src=x onerror=alert(1)>"
     why = "stage 1: left <b>gripper</b>\n| misses | the lace"
-    table = _table([(_results(name, why), None)], Namespace(stage="all", conditions="benchmark\n# heading"),
-                   "pybullet")
+    table = benchmark_table([(_results(name, why), None)], "pybullet", "all", "benchmark\n# heading")
     lines = table.splitlines()
     cells = lambda row: re.split(r"(?<!\\)\|", row)[1:-1]      # noqa: E731
     rows = [line for line in lines if line.startswith("|")]
@@ -57,7 +55,7 @@ def test_the_stored_tables_are_written_the_same():
     """Escaping changes nothing a stored benchmark table holds: each table.md the command wrote reads the same
     when written again from its results (the tables a person annotated by hand are left out)."""
     from pathlib import Path
-    from lacectl.cli import _table
+    from lacectl.run.tables import benchmark_table
     checked = 0
     for table in sorted((Path(__file__).resolve().parents[1] / "benchmarks" / "results").glob("*/table.md")):
         head = table.read_text().splitlines()[0]
@@ -72,8 +70,8 @@ def test_the_stored_tables_are_written_the_same():
                 policy, thesis = line.split(" | ")[1], line.split(" | ")[5 if stage == "all" else 3]
                 res = Results.from_json(next(table.parent.glob(f"{policy}-stage{stage}-*.json")))
                 rows.append((res, None if thesis == "-" else int(thesis.split(" / ")[0])))
-        args = Namespace(stage=stage if stage == "all" else int(stage), conditions=conditions)
-        assert _table(rows, args, backend) == table.read_text().rstrip("\n"), table
+        stage = stage if stage == "all" else int(stage)
+        assert benchmark_table(rows, backend, stage, conditions) == table.read_text().rstrip("\n"), table
         checked += 1
     assert checked >= 3
 
