@@ -139,7 +139,7 @@ def params(backend, old=()):
                 ok = sum(e.success[1] for e in episodes)
                 diverged = sum("diverged" in (e.failure or "") for e in episodes)
             rows.append({"parameter": label, "key": key, "value": v, "default": v == DEFAULTS[backend][key],
-                         "full_demo_rate": rate, "max_contacts": max(full.contacts),
+                         "full_demo_rate": rate, "max_contacts": max(full.max_contacts),
                          "penetration_median_mm": 1000 * float(np.median(touching)),
                          "penetration_max_mm": 1000 * max(touching),
                          "full_demo_failure": full.failure, "stage1_nominal": bool(nominal.success[1]),

@@ -38,7 +38,8 @@ def run(settings: dict) -> dict:
     sim, wall = sum(traj.sim_time), sum(traj.wall_time)
     return {"settings": settings, "build_s": build, "success": traj.success.get(1, False), "failure": traj.failure,
             "sim_s": sim, "wall_s": wall, "real_time_factor": sim / wall if wall else 0.0,
-            "max_grip_force": max(traj.grip_force, default=0.0), "max_joint_excess": max(traj.joint_excess, default=0.0)}
+            "max_grip_force": max(traj.max_grip_force, default=0.0),
+            "max_joint_excess": max(traj.max_joint_excess, default=0.0)}
 
 
 def main():

@@ -131,9 +131,9 @@ def cmd_demo(args) -> int:
     if traj.failure:
         print(f"failure: {console_text(traj.failure)}")
     if traj.moves:
-        f, x = int(np.argmax(traj.grip_force)), int(np.argmax(traj.joint_excess))
-        print(f"largest gripper-lace normal force {traj.grip_force[f]:.0f} N (move {f}); lace joints at most "
-              f"{traj.joint_excess[x]:.3f} rad past their limit (move {x})")
+        f, x = int(np.argmax(traj.max_grip_force)), int(np.argmax(traj.max_joint_excess))
+        print(f"largest gripper-lace normal force {traj.max_grip_force[f]:.0f} N (move {f}); lace joints at most "
+              f"{traj.max_joint_excess[x]:.3f} rad past their limit (move {x})")
     print(f"{len(traj.moves)} moves, {sim:.1f} s simulated in {wall:.1f} s wall "
           f"({sim / max(wall, 1e-9):.1f}x real time)")
     if recorder is not None:

@@ -18,7 +18,8 @@ from lacectl.run.trajectory_file import VERSION
 DATA = Path(__file__).parent / "data"
 # the per-move lists a Trajectory gives, each over one MoveRecord field
 PER_MOVE = {"moves": "move", "move_names": "name", "policy_info": "policy_info", "settled": "settled",
-            "contacts": "contacts", "grip_force": "grip_force", "joint_excess": "joint_excess", "sim_time": "sim_time",
+            "max_contacts": "max_contacts", "max_grip_force": "max_grip_force", "max_joint_excess": "max_joint_excess",
+            "sim_time": "sim_time",
             "wall_time": "wall_time"}
 
 
@@ -44,7 +45,7 @@ def test_an_episode_round_trips_bit_for_bit(stage1, tmp_path):
     assert back.move_names == stage1.move_names == ["tilt up and align", "go towards the shoe",
                                                     "push into the lace", "lift the lace"]
     assert back.success == stage1.success == {1: True} and back.failures == stage1.failures
-    assert back.settled == stage1.settled and back.contacts == stage1.contacts
+    assert back.settled == stage1.settled and back.max_contacts == stage1.max_contacts
     assert back.sim_time == stage1.sim_time
     assert set(PER_MOVE.values()) == {f.name for f in fields(MoveRecord)}
     for name, part in PER_MOVE.items():     # every per-move field, each as long as the episode and bit for bit
@@ -138,10 +139,10 @@ def test_a_version_1_file_still_loads(tmp_path):
     demo = lacectl.Demonstration.load("mujoco-open-loop")
     np.testing.assert_array_equal(np.array(traj.moves), demo.policy(1).params.reshape(-1, 8))
     assert traj.move_names == ["tilt up and align", "go towards the shoe", "push into the lace", "lift the lace"]
-    assert traj.policy_info == [None] * 4 and traj.settled == [True] * 4 and traj.contacts == [0, 0, 6, 18]
+    assert traj.policy_info == [None] * 4 and traj.settled == [True] * 4 and traj.max_contacts == [0, 0, 6, 18]
     assert traj.sim_time == [0.8600000000000007, 1.274999999999976, 2.859999999999939, 3.3599999999999905]
     assert all(w > 0 for w in traj.wall_time) and traj.success == {1: True} and not traj.failures
-    assert np.isnan(traj.grip_force).all() and np.isnan(traj.joint_excess).all()
+    assert np.isnan(traj.max_grip_force).all() and np.isnan(traj.max_joint_excess).all()
     assert len(traj.links) == 5 and traj.frames == [] and traj.meta["backend"] == "mujoco"
     again = Trajectory.load(traj.save(tmp_path / "again.npz"))
     assert json.loads(str(np.load(tmp_path / "again.npz")["header"]))["version"] == VERSION

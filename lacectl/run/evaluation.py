@@ -399,8 +399,8 @@ def _result(job: Job, o, cost) -> EpisodeResult:
     final, total, steps = cost.of_episode(traj) if cost is not None else (None, None, None)
     return EpisodeResult(job.index, label, dict(traj.success), traj.failure, final, total,
                          float(sum(traj.sim_time)), o.wall_time, len(traj.moves),
-                         int(max(traj.contacts, default=0)), o.worker, steps,
-                         float(max(traj.grip_force, default=0.0)), float(max(traj.joint_excess, default=0.0)))
+                         int(max(traj.max_contacts, default=0)), o.worker, steps,
+                         float(max(traj.max_grip_force, default=0.0)), float(max(traj.max_joint_excess, default=0.0)))
 
 
 def build_demonstration_cost(demonstration, conditions, stage=1, **evaluate_options) -> DemonstrationCost:

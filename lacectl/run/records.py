@@ -10,9 +10,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
-def _number(kind: type, shape: tuple = ()):
-    """A MoveRecord field kept in the file as an array member: `kind` (bool, int or float) of `shape` per move."""
-    return field(metadata={"kind": kind, "shape": shape})
+def _number(kind: type, shape: tuple = (), member: str | None = None):
+    """A MoveRecord field kept in the file as an array member (named `member`, default the field's name): `kind`
+    (bool, int or float) of `shape` per move."""
+    return field(metadata={"kind": kind, "shape": shape, "member": member})
 
 
 @dataclass(kw_only=True)
@@ -21,13 +22,14 @@ class MoveRecord:
 
     The fields with `kind` metadata are the file's per-move array members; `name` and `policy_info` go to its
     JSON header (lacectl.run.trajectory_file)."""
-    move: np.ndarray = _number(float, (8,))     # the move's numbers (Move.vector)
+    move: np.ndarray = _number(float, (8,), "moves")   # the move's numbers (Move.vector)
     name: str                                   # the Move's name ('' for bare numbers)
     policy_info: object                         # the info the policy's act returned with the move (None: none)
     settled: bool = _number(bool)               # the grippers settled before the move's time limit
-    contacts: int = _number(int)                # most contacts during the move
-    grip_force: float = _number(float)          # N: largest gripper-lace normal force during the move
-    joint_excess: float = _number(float)        # rad: furthest past the joint limit during the move
+    # the peaks during the move, named as in MoveResult (the file's members keep their names of version 1)
+    max_contacts: int = _number(int, member="contacts")                 # most contacts
+    max_grip_force: float = _number(float, member="grip_force")         # N: largest gripper-lace normal force
+    max_joint_excess: float = _number(float, member="joint_excess")     # rad: furthest past the joint limit
     sim_time: float = _number(float)            # sim seconds the move took (and a stage's hold after it)
     wall_time: float = _number(float)           # wall seconds the move took
 

@@ -105,8 +105,8 @@ class EpisodeLoop:
         res = self.system.move(move, callback=self.callback if self.pose_every is None else self._on_update)
         obs = self.system.observe()
         record = MoveRecord(move=move.vector, name=move.name, policy_info=info, settled=res.settled,
-                            contacts=res.max_contacts, grip_force=res.max_grip_force,
-                            joint_excess=res.max_joint_excess, sim_time=res.duration,
+                            max_contacts=res.max_contacts, max_grip_force=res.max_grip_force,
+                            max_joint_excess=res.max_joint_excess, sim_time=res.duration,
                             wall_time=time.perf_counter() - wall)
         traj.records.append(record)
         traj.observations.append(obs)
@@ -121,8 +121,8 @@ class EpisodeLoop:
                 obs = traj.observations[-1] = self.system.observe()
                 self._keep_poses(replace=True)
                 record.sim_time += held.duration
-                record.grip_force = max(record.grip_force, held.max_grip_force)
-                record.joint_excess = max(record.joint_excess, held.max_joint_excess)
+                record.max_grip_force = max(record.max_grip_force, held.max_grip_force)
+                record.max_joint_excess = max(record.max_joint_excess, held.max_joint_excess)
                 if held.diverged:
                     self.fail(f"stage {stage}: simulation diverged while the grippers held: {held.reason}")
                     return obs, held

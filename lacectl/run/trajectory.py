@@ -19,7 +19,7 @@ def _per_move(name: str, what: str) -> property:
 class Trajectory:
     """One episode: the observations, per move its MoveRecord (the move and what happened), and the verdicts.
 
-    The per-move lists the code reads (`moves`, `grip_force`, ...) are read-only views over `records`."""
+    The per-move lists the code reads (`moves`, `max_grip_force`, ...) are read-only views over `records`."""
     observations: list = field(default_factory=list)   # Observation, T + 1 of them
     records: list = field(default_factory=list)        # MoveRecord, T of them
     success: dict = field(default_factory=dict)        # {stage: bool}
@@ -33,9 +33,9 @@ class Trajectory:
     move_names = _per_move("name", "the Move's name ('' for bare numbers)")
     policy_info = _per_move("policy_info", "the info the policy's act returned with the move (None: none)")
     settled = _per_move("settled", "whether the grippers settled")
-    contacts = _per_move("contacts", "the most contacts during it")
-    grip_force = _per_move("grip_force", "N: the largest gripper-lace normal force during it")
-    joint_excess = _per_move("joint_excess", "rad: the furthest past the joint limit during it")
+    max_contacts = _per_move("max_contacts", "the most contacts during it")
+    max_grip_force = _per_move("max_grip_force", "N: the largest gripper-lace normal force during it")
+    max_joint_excess = _per_move("max_joint_excess", "rad: the furthest past the joint limit during it")
     sim_time = _per_move("sim_time", "the sim seconds it took")
     wall_time = _per_move("wall_time", "the wall seconds it took")
 

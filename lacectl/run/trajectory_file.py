@@ -32,9 +32,10 @@ OBS_PARTS = {"keypoints": (None, 3), "gripper_positions": (2, 3), "gripper_rotat
              "widths": (2,), "targets": (2, 4), "contacts": (), "time": ()}
 POSE_PARTS = {"time": (), "link_starts": (2, None, 3), "link_rotations": (2, None, 3, 3),
               "gripper_positions": (2, 3), "gripper_rotations": (2, 3, 3), "widths": (2,), "move": ()}
-# per move, MoveRecord's numbers as array members {member: (field, kind, shape per move)} (the move's member is named
-# `moves`); its name and policy info are the header's `move_names` and `policy_info`
-MOVE_PARTS = {("moves" if f.name == "move" else f.name): (f.name, f.metadata["kind"], f.metadata["shape"])
+# per move, MoveRecord's numbers as array members {member: (field, kind, shape per move)} (a field's `member` metadata
+# names its member where that is not the field's name); its name and policy info are the header's `move_names` and
+# `policy_info`
+MOVE_PARTS = {(f.metadata["member"] or f.name): (f.name, f.metadata["kind"], f.metadata["shape"])
               for f in fields(MoveRecord) if "kind" in f.metadata}
 NOT_IN_VERSION_1 = ("grip_force", "joint_excess")
 

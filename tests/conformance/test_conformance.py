@@ -132,13 +132,13 @@ def test_gripper_tracks_a_commanded_displacement(system):
 
 def test_lace_length_and_joint_limits_kept_while_grippers_push_it(system, demo):
     traj = rollout(system, demo.policy(1), load_condition_set("benchmark")[0], task=Task(demo.stage_ends(1)))
-    assert max(traj.contacts) > 0          # the grippers did touch the laces
+    assert max(traj.max_contacts) > 0          # the grippers did touch the laces
     for obs in traj.observations:
         assert np.all(arc_spacing(obs.keypoints) <= KEYPOINT_SPACING + 1e-4)
     assert system.lace_defect() == ""
     for lace in ("left", "right"):
         assert system.joint_bend(lace) < system.scene.lace.joint_limit + 0.05
-    assert 0.0 <= max(traj.joint_excess) < 0.05         # sampled at every control update of every move
+    assert 0.0 <= max(traj.max_joint_excess) < 0.05         # sampled at every control update of every move
 
 
 def test_stage1_succeeds_from_nominal(system, demo):
@@ -153,7 +153,7 @@ def test_stage1_succeeds_from_nominal(system, demo):
     # each gripper carries its lace: the contact holds up at least the lace's lifted links
     lifted_weight = 5 * system.scene.lace.link_mass * 9.81
     assert force[0, 0] > lifted_weight and force[1, 1] > lifted_weight
-    assert 0 < max(traj.grip_force) < 1000.0
+    assert 0 < max(traj.max_grip_force) < 1000.0
 
 
 def test_stage1_as_seven_sparse_moves_also_lifts_both_laces(system, backend):
@@ -167,7 +167,7 @@ def test_stage1_check_fails_when_the_grippers_miss(system):
     assert traj.success == {1: False} and "does not touch" in traj.failure
     assert not system.gripper_lace_contacts().any()
     assert system.contacts() == 0 and system.penetration() == 0.0
-    assert not system.gripper_lace_forces().any() and max(traj.grip_force) == 0.0
+    assert not system.gripper_lace_forces().any() and max(traj.max_grip_force) == 0.0
 
 
 def test_reset_gives_bitwise_the_rollout_of_a_fresh_system(system, demo, backend):
