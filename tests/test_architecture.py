@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[1]
 LAYERS = {"errors": 0, "files": 0, "text": 0, "sim": 1, "task": 2, "controllers": 3, "run": 4, "plots": 4,
           "replay": 4, "ais": 5, "search": 5, "search_checkpoint": 5, "search_log": 5, "envs": 5, "cli": 6,
           "__init__": 6}
-ENGINES = {"pybullet", "pybullet_utils", "mujoco", "pydrake", "lacectl_pybullet", "lacectl_mujoco"}
+ENGINES = {"pybullet", "pybullet_utils", "mujoco", "pydrake", "lacectl_pybullet", "lacectl_mujoco", "lacectl_drake"}
 
 
 def _imports(path: Path, root: Path = ROOT, modules=frozenset()) -> set[str]:
