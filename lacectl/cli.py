@@ -511,6 +511,7 @@ def _interruptible(func, args) -> int:
     try:
         return func(args)
     except KeyboardInterrupt as e:
+        sys.unraisablehook = _after_interrupt
         signum = getattr(e, "signum", signal.SIGINT)
         kept = getattr(e, "kept", "") or (f"what it checkpointed in {args.out} is kept; continue with the same command "
                                           f"and --resume" if getattr(args, "resume", None) is not None else
@@ -520,6 +521,11 @@ def _interruptible(func, args) -> int:
     finally:
         for s, handler in old.items():
             signal.signal(s, handler)
+
+
+def _after_interrupt(unraisable) -> None:
+    """Say nothing of a destructor failing once the run is interrupted: the signal may have landed inside a
+    constructor (pybullet's BulletClient.__init__ is one), and the half-built object's __del__ then fails."""
 
 
 @contextmanager

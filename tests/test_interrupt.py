@@ -212,3 +212,28 @@ def test_an_interrupted_dataset_says_what_it_kept_in_one_line(tmp_path):
     assert err.splitlines()[-1] == (f"lacectl: interrupted (SIGINT): kept {len(kept)} of 3 episodes in {journal}; "
                                     f"continue with the same command"), err
     assert 1 <= len(kept) < 3 and (tmp_path / "d.npz.partial.npz").exists() and not out.exists()
+
+
+HALF_BUILT = """
+import argparse, os, signal
+from lacectl.cli import _interruptible
+
+class Client:                       # as pybullet_utils' BulletClient: __del__ reads what __init__ sets last
+    def __init__(self):
+        os.kill(os.getpid(), signal.SIGINT)     # the signal lands while the object is half built
+        self.client = 1
+    def __del__(self):
+        self.client
+
+def run(args):
+    Client()
+
+raise SystemExit(_interruptible(run, argparse.Namespace(out="x")))
+"""
+
+
+def test_a_signal_landing_in_a_constructor_still_ends_in_one_line():
+    """A half-built object's destructor failing after the interrupt is the interrupt's doing, not news: the run
+    still ends in the one line (CI once printed pybullet's BulletClient.__del__ AttributeError after it)."""
+    p = subprocess.run([sys.executable, "-c", HALF_BUILT], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 130 and p.stderr == "lacectl: interrupted (SIGINT): nothing was kept\n", p.stderr
