@@ -23,6 +23,7 @@ import numpy as np
 import lacectl
 from lacectl.controllers.demonstration import Demonstration
 from lacectl.run.evaluation import evaluate
+from lacectl.run.executors import ProcessExecutor
 from lacectl.plots import pyplot, save
 
 ap = argparse.ArgumentParser()
@@ -52,11 +53,13 @@ PARAMS = {
                  ("timestep [s] (kd_rot 0.001 / timestep)", "sim", "timestep", [0.001, 0.00125, 0.005 / 3, 0.0025]),
                  ("timestep [s] at 20 iterations, 3 non-contact passes", "backend", "timestep+fast solver",
                   [0.00125, 0.005 / 3])],     # its 1 ms is the row [20, 3] above
-    "mujoco": [("contact time constant (solref[0]) [s]", "backend", "solref", [[0.01, 1], [0.02, 1], [0.05, 1], [0.1, 1]]),
+    "mujoco": [("contact time constant (solref[0]) [s]", "backend", "solref",
+                [[0.01, 1], [0.02, 1], [0.05, 1], [0.1, 1]]),
                ("contact impedance (solimp)", "backend", "solimp", [[0.9, 0.95, 0.001], [0.95, 0.99, 0.001]]),
                ("timestep [s]", "backend", "timestep", [0.001, 0.0025, 0.005]),
                ("solver tolerance", "backend", "tolerance", [1e-8, 1e-4, 1e-2]),
-               ("friction cone, impratio", "backend", "cone+impratio", [["pyramidal", 1], ["elliptic", 1], ["elliptic", 10]])],
+               ("friction cone, impratio", "backend", "cone+impratio",
+                [["pyramidal", 1], ["elliptic", 1], ["elliptic", 10]])],
 }
 # contactERP and solverResidualThreshold: None, Bullet's own, which no row sets (contact ERP 0.2 and 0.8 both
 # differ from leaving it unset)
@@ -163,7 +166,8 @@ def full_demo_outcome(failure: str) -> str:
 
 def benchmark(backend):
     t = time.perf_counter()
-    res = evaluate("open-loop", "benchmark", stage=1, backend=backend, executor="process", workers=len(CORES) or None)
+    with ProcessExecutor(len(CORES) or None, backend) as pool:
+        res = evaluate("open-loop", "benchmark", stage=1, executor=pool)
     return {"successes": res.successes(), "episodes": len(res.episodes), "failures": res.failures(),
             "wall_s": time.perf_counter() - t}
 

@@ -39,7 +39,8 @@ def main():
             rows.append({"condition": ic.label, "success": {str(k): v for k, v in traj.success.items()},
                          "failure": traj.failure, "moves": len(traj.moves), **n})
             images.append(system.render(480, 360, camera=CAMERA))
-            print(f"{ic.label}: stage 1 {traj.success.get(1)}, first throw {traj.success.get(2)}, Lk {n['linking']:+.3f}, "
+            print(f"{ic.label}: stage 1 {traj.success.get(1)}, first throw {traj.success.get(2)}, Lk "
+                  f"{n['linking']:+.3f}, "
                   f"{n['crossing_from_shoe_top_m']:.2f} m from the top, {n['whole_lace']}, axis wrap {n['axis_wrap']}"
                   f"{'  (' + traj.failure[:70] + ')' if traj.failure else ''}", flush=True)
     plt = pyplot()

@@ -20,11 +20,15 @@ DATA = Path(lacectl.__file__).parent / "data" / "demonstrations"
 STAGE2_POINT = 0.05      # m along each lace: the end of its welded anchor link
 
 DESCRIPTION = ("The open-loop demonstration ({backend}-open-loop) re-expressed relative to the laces from the nominal "
-               "start on {backend} (benchmarks/derive_closed_loop.py): stage 1 (moves 0-3) tracks, per move and arm, the "
-               "lace point nearest the gripper's commanded position; stage 2 tracks each arm's own lace at p = 0.05 m (the "
+               "start on {backend} (benchmarks/derive_closed_loop.py): stage 1 (moves 0-3) tracks, per move and arm, "
+               "the "
+               "lace point nearest the gripper's commanded position; stage 2 tracks each arm's own lace at p = 0.05 m "
+               "(the "
                "end of the lace's first link, welded to the shoe, so the twist is placed relative to where the anchors "
-               "are; the nearest-point rule would track the part of the lace hanging over the fingers, which slides). Per "
-               "move and arm, the gripper goes to the point p metres along `lace` (from its anchor, as seen when the move "
+               "are; the nearest-point rule would track the part of the lace hanging over the fingers, which slides). "
+               "Per "
+               "move and arm, the gripper goes to the point p metres along `lace` (from its anchor, as seen when the "
+               "move "
                "starts) plus `offset` (world frame, m), and changes its width by dw. From the nominal condition it "
                "commands the same targets as the open-loop demonstration.")
 

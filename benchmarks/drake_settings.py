@@ -22,7 +22,8 @@ ROWS = {
     "SAP's own approximation, 1 ms": {"discrete_contact_approximation": "sap"},
     "lagged, 0.5 ms (the thesis's step)": {"timestep": 0.0005},
     "lagged, 2.5 ms": {"timestep": 0.0025},
-    "thesis: TAMSI, 0.5 ms, penetration allowance 0.1 mm": {"timestep": 0.0005, "discrete_contact_approximation": "tamsi",
+    "thesis: TAMSI, 0.5 ms, penetration allowance 0.1 mm": {"timestep": 0.0005,
+                                                           "discrete_contact_approximation": "tamsi",
                                                            "penetration_allowance": 0.0001},
 }
 
@@ -44,7 +45,8 @@ def run(settings: dict) -> dict:
 
 def main():
     if hasattr(os, "sched_setaffinity"):
-        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[-1]})   # one core (the last: sim_rate.py takes the first)
+        # one core (the last: sim_rate.py takes the first)
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[-1]})
     out = {}
     for name, settings in ROWS.items():
         out[name] = row = run(settings)

@@ -1,7 +1,8 @@
 """Simulator speed on one core, every backend in the same run (thesis section 2.4 analog).
 
 Per backend: the real-time factor over stage 1 and over the full 15-move
-demonstration (and its 1 s hold), beside the thesis's Drake simulator at 0.33 to 0.46x, the wall time of one stage-1 episode including reset, and, over
+demonstration (and its 1 s hold), beside the thesis's Drake simulator at 0.33 to 0.46x, the wall time of one
+stage-1 episode including reset, and, over
 the full demonstration, contacts and simulator rate per 5 ms control update
 (thesis Fig. 2-3). Prints the figures and writes benchmarks/results/sim_rate.json,
 contacts_<backend>.csv (every 5th update), contacts.png and rate_vs_contacts.png.
@@ -84,7 +85,8 @@ THESIS = (0.33, 0.46)       # the thesis's Drake simulator, x real time
 results["thesis_real_time_factor"] = THESIS
 for b, r in B.items():
     print(f"{b} over the thesis's simulator ({THESIS[0]} to {THESIS[1]}x): full demo "
-          f"{r['full_demo']['real_time_factor'] / THESIS[1]:.1f}x to {r['full_demo']['real_time_factor'] / THESIS[0]:.1f}x")
+          f"{r['full_demo']['real_time_factor'] / THESIS[1]:.1f}x to "
+          f"{r['full_demo']['real_time_factor'] / THESIS[0]:.1f}x")
 
 out = Path(__file__).parent / "results"
 out.mkdir(exist_ok=True)

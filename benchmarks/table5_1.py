@@ -67,7 +67,8 @@ def main():
             failed = sum(not i["success"] for i in infos)
             solve = [i["solve_time"] for i in infos if i["success"]]
             rows.append({"policy": label, "successes": res.successes(), "episodes": res.n,
-                         "thesis": THESIS.get(label), "mean_total_cost": float(np.mean([e.total_cost for e in res.episodes])),
+                         "thesis": THESIS.get(label),
+                         "mean_total_cost": float(np.mean([e.total_cost for e in res.episodes])),
                          "failed_solves": failed, "solves": len(infos),
                          "median_solve_ms": float(np.median(solve) * 1e3) if solve else None,
                          "model": path and os.path.relpath(path, ROOT)})

@@ -15,6 +15,6 @@ from lacectl.sim.scene import SceneConfig
 
 __all__ = ["AISMPC", "available_backends", "make_system", "InitialCondition", "load_condition_set",
            "sample_conditions", "Demonstration", "Move", "OpenLoopPolicy", "ClosedLoopPolicy", "Trajectory", "rollout",
-           "run_demonstration", "SceneConfig", "Task", "write_condition_set", "LacectlError", "ConfigError", "MoveError", "PolicyError",
-           "UnknownBackendError"]
+           "run_demonstration", "SceneConfig", "Task", "write_condition_set", "LacectlError", "ConfigError",
+           "MoveError", "PolicyError", "UnknownBackendError"]
 __version__ = "0.1.0"

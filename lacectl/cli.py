@@ -9,23 +9,35 @@ import threading
 import time
 from contextlib import contextmanager
 
+from pathlib import Path
+
 import numpy as np
 
 from lacectl import make_system
-from lacectl.sim.backends import agreed_backend, backend_entry, backends_line
-from lacectl.sim.inputs import InitialCondition
-from lacectl.task.conditions import resolve_conditions
+from lacectl.ais.dataset import DATASET_DEMONSTRATION, AISDataset, generate_dataset
 from lacectl.controllers.demonstration import resolve_demonstration
+from lacectl.controllers.mpc import AISMPC
+from lacectl.errors import ConfigError, LacectlError
+from lacectl.plots import plot_compare, plot_cost_trajectories
+from lacectl.replay import export_replay
+from lacectl.run.evaluation import (Results, build_demonstration_cost, evaluate, journal_paths, remove_journal,
+                                    results_name)
+from lacectl.run.executors import make_executor
+from lacectl.run.journal import Interrupted, RunLock, interrupted
+from lacectl.run.progress import Progress
+from lacectl.run.rollout import rollout
+from lacectl.run.tables import benchmark_table, thesis_row
+from lacectl.run.trajectory import Trajectory
+from lacectl.search import CMAPolicySearch, SearchConfig, recorded_backend
+from lacectl.sim.backends import agreed_backend, backend_entry, backends_line
+from lacectl.sim.frames import FrameRecorder
+from lacectl.sim.inputs import InitialCondition
+from lacectl.sim.scene import SceneConfig
+from lacectl.task.conditions import resolve_conditions, sample_conditions
 from lacectl.task.knots import FIRST_THROW_LINK
 from lacectl.task.success import FIRST_THROW_REACH, tie_numbers
 from lacectl.task.task import STAGES, Task
-from lacectl.run.executors import make_executor
-from lacectl.run.journal import Interrupted, interrupted
-from lacectl.run.rollout import rollout
-from lacectl.run.tables import benchmark_table, thesis_row
-from lacectl.errors import ConfigError, LacectlError
 from lacectl.text import console_text
-from lacectl.sim.scene import SceneConfig
 
 
 def _stage(text):
@@ -79,6 +91,13 @@ def _scene(args):
     return SceneConfig.from_yaml(args.scene) if args.scene else SceneConfig()
 
 
+def _executor(args, backend: str):
+    """The run's executor, decided once here from its options (--executor, --workers, --address, --scene) and
+    opened as a context manager: the library functions it is passed to leave it open."""
+    return make_executor(args.executor, args.workers, backend, _scene(args) if hasattr(args, "scene") else None,
+                         args.address)
+
+
 def _system_and_demonstration(args):
     """The demonstration and the backend it runs on (--backend, else the one it records), then the system."""
     _known_backend(args.backend)
@@ -97,7 +116,6 @@ def cmd_demo(args) -> int:
           f"demonstration {demo.name!r}, initial condition {ic.label!r}")
     recorder = None
     if args.render:
-        from lacectl.sim.frames import FrameRecorder
         recorder = FrameRecorder(args.render, every=args.frame_every)
     ends = demo.stage_ends(args.stage)
     policy = demo.policy(args.stage)
@@ -148,19 +166,14 @@ def cmd_demo(args) -> int:
 
 
 def cmd_cost(args) -> int:
-    from lacectl.task.conditions import sample_conditions
-    from pathlib import Path
-    from lacectl.run.evaluation import build_demonstration_cost, remove_journal
-    from lacectl.run.journal import RunLock
-    from lacectl.run.progress import Progress
     conds = [InitialCondition.nominal()] + sample_conditions(args.samples, args.seed, "cost")
     demo, backend = resolve_demonstration(args.demonstration or "closed-loop", args.backend)
     out = Path(args.out)
     stem = out.with_suffix("") if out.suffix == ".npz" else out      # its journal: <stem>.episodes.jsonl
-    with RunLock(stem.with_name(stem.name + ".lock"), f"--out {out}"), _resumable("--resume"):
-        cost = build_demonstration_cost(demo, conds, args.stage, backend=backend, scene=_scene(args),
-                                        executor=args.executor, workers=args.workers, address=args.address,
-                                        progress=Progress("demonstration runs"), journal=stem, resume=args.resume)
+    with RunLock(stem.with_name(stem.name + ".lock"), f"--out {out}"), _resumable("--resume"), \
+            _executor(args, backend) as ex:
+        cost = build_demonstration_cost(demo, conds, args.stage, executor=ex, progress=Progress("demonstration runs"),
+                                        journal=stem, resume=args.resume)
         written = cost.save(args.out)                 # with ".npz" added where --out lacks it
         remove_journal(stem)                          # the cost file holds what the runs were kept for
     print(f"wrote {written}: {cost.references.shape[0]} reference trajectories of "
@@ -171,37 +184,28 @@ def cmd_cost(args) -> int:
 REPLAY_POSE_EVERY = 0.05       # sim seconds between the poses a saved trajectory keeps for its replay
 
 def cmd_benchmark(args) -> int:
-    from pathlib import Path
-    from lacectl.run.evaluation import evaluate, journal_paths, results_name
-    from lacectl.run.journal import RunLock
-    from lacectl.run.progress import Progress
     _known_backend(args.backend)
-    scene = _scene(args)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rows = []
     _, backend = resolve_demonstration(args.policy[0], args.backend)
     set_name, _ = resolve_conditions(args.conditions)
-    with RunLock(out / ".lock", f"--out {out}"), _resumable("--resume"):
-        ex = make_executor(args.executor, args.workers, backend, scene, args.address)
-        try:
-            for spec in args.policy:
-                demo, _ = resolve_demonstration(spec, backend)
-                print(f"{demo.name} ({demo.kind}, {len(demo.policy(args.stage))} moves), stage {args.stage}, "
-                      f"conditions {args.conditions}, {ex.name} executor with {ex.workers} workers", flush=True)
-                stem = out / results_name(demo.name, args.stage, set_name)   # its episodes: <stem>.episodes.jsonl
-                res = evaluate(demo, args.conditions, stage=args.stage, executor=ex, backend=backend,
-                               keep_trajectories=args.keep, pose_every=REPLAY_POSE_EVERY if args.keep else None,
-                               progress=Progress(), journal=stem, resume=args.resume)
-                res.to_json(stem.with_suffix(".json"))
-                res.to_csv(stem.with_suffix(".csv"))
-                rows.append((res, thesis_row(demo, res, args.stage)))
-                print(f"  wrote {stem}.json and .csv", flush=True)
-                if args.keep:          # written as the episodes finished
-                    print(f"  wrote {len(res.trajectories)} trajectories to {journal_paths(stem)[1]}/ "
-                          f"(lacectl replay FILE --html OUT.html)", flush=True)
-        finally:
-            ex.close()
+    with RunLock(out / ".lock", f"--out {out}"), _resumable("--resume"), _executor(args, backend) as ex:
+        for spec in args.policy:
+            demo, _ = resolve_demonstration(spec, backend)
+            print(f"{demo.name} ({demo.kind}, {len(demo.policy(args.stage))} moves), stage {args.stage}, "
+                  f"conditions {args.conditions}, {ex.name} executor with {ex.workers} workers", flush=True)
+            stem = out / results_name(demo.name, args.stage, set_name)   # its episodes: <stem>.episodes.jsonl
+            res = evaluate(demo, args.conditions, stage=args.stage, executor=ex, keep_trajectories=args.keep,
+                           pose_every=REPLAY_POSE_EVERY if args.keep else None, progress=Progress(), journal=stem,
+                           resume=args.resume)
+            res.to_json(stem.with_suffix(".json"))
+            res.to_csv(stem.with_suffix(".csv"))
+            rows.append((res, thesis_row(demo, res, args.stage)))
+            print(f"  wrote {stem}.json and .csv", flush=True)
+            if args.keep:          # written as the episodes finished
+                print(f"  wrote {len(res.trajectories)} trajectories to {journal_paths(stem)[1]}/ "
+                      f"(lacectl replay FILE --html OUT.html)", flush=True)
     table = benchmark_table(rows, backend, args.stage, args.conditions)
     (out / "table.md").write_text(table + "\n")
     print("\n" + table)
@@ -209,10 +213,6 @@ def cmd_benchmark(args) -> int:
 
 
 def cmd_replay(args) -> int:
-    from pathlib import Path
-    from lacectl.replay import export_replay
-    from lacectl.run.progress import Progress
-    from lacectl.run.trajectory import Trajectory
     traj = Trajectory.load(args.file)
     out = Path(args.html) if args.html else Path(args.file).with_suffix(".html")
     written = export_replay(traj, out, title=args.title, progress=Progress("tracks", ""))
@@ -225,17 +225,24 @@ def cmd_replay(args) -> int:
 
 
 def cmd_search(args) -> int:
-    from pathlib import Path
-    from lacectl.run.progress import Progress
-    from lacectl.search import CMAPolicySearch, SearchConfig, recorded_backend
     config = SearchConfig(sigma0=args.sigma0, popsize=args.popsize, elitist=not args.no_elitist, seed=args.seed,
                           generations=args.generations, max_evaluations=args.max_evaluations,
                           max_wall_time=args.max_wall_time)
-    search = CMAPolicySearch(args.policy, stage=args.stage, samples=args.samples, conditions=args.fixed_conditions,
-                             failure_penalty=args.penalty, executor=args.executor, workers=args.workers,
-                             backend=args.backend or (recorded_backend(args.out) if args.resume else None),
-                             scene=_scene(args), address=args.address, config=config,
-                             out=args.out)
+    _, backend = resolve_demonstration(args.policy, args.backend or (recorded_backend(args.out) if args.resume
+                                                                     else None))
+    with _executor(args, backend) as ex:
+        search = CMAPolicySearch(args.policy, stage=args.stage, samples=args.samples,
+                                 conditions=args.fixed_conditions, failure_penalty=args.penalty, executor=ex,
+                                 config=config, out=args.out)
+        _search(search, args, config)
+    out = Path(args.out)
+    print(f"wrote {out / 'best.yaml'}, {out / 'mean.yaml'}, {out / 'history.csv'}, {out / 'convergence.png'}\n"
+          f"judge it on the benchmark: lacectl benchmark --policy {out / 'best.yaml'} {out / 'mean.yaml'}")
+    return 0
+
+
+def _search(search, args, config) -> None:
+    """Run `search` with a progress bar over its generations."""
     print(f"CMA-ES on {search.demo.name} ({search.policy.kind}, {search.policy.vector.size} parameters), "
           f"stage {args.stage}, {args.samples if args.fixed_conditions is None else args.fixed_conditions} "
           f"conditions per candidate, population {args.popsize}, {search.executor.name} executor with "
@@ -249,19 +256,13 @@ def cmd_search(args) -> int:
             bar(len(search.history), config.generations, search.best_f)
         bar.write(line)
     search.run(resume=args.resume, progress=report)
-    out = Path(args.out)
-    print(f"wrote {out / 'best.yaml'}, {out / 'mean.yaml'}, {out / 'history.csv'}, {out / 'convergence.png'}\n"
-          f"judge it on the benchmark: lacectl benchmark --policy {out / 'best.yaml'} {out / 'mean.yaml'}")
-    return 0
 
 
 def cmd_dataset(args) -> int:
-    from lacectl.ais.dataset import generate_dataset
-    from lacectl.run.progress import Progress
-    with _resumable(""):               # the same command again resumes
+    _, backend = resolve_demonstration(args.demonstration or DATASET_DEMONSTRATION, args.backend)
+    with _resumable(""), _executor(args, backend) as ex:               # the same command again resumes
         d = generate_dataset(args.out, args.demonstration, stage=args.stage, episodes=args.episodes, seed=args.seed,
-                             action_range=args.action_range, cost_samples=args.cost_samples, executor=args.executor,
-                             workers=args.workers, backend=args.backend, scene=_scene(args), address=args.address,
+                             action_range=args.action_range, cost_samples=args.cost_samples, executor=ex,
                              progress=Progress())
     print(f"wrote {args.out}: {d.episodes} episodes of {d.horizon} moves ({int(d.success.sum())} successful, "
           f"{int(d.usable.sum())} usable), {d.references.shape[0]} cost references")
@@ -269,9 +270,7 @@ def cmd_dataset(args) -> int:
 
 
 def cmd_train(args) -> int:
-    from lacectl.run.progress import Progress
-    from lacectl.ais.dataset import AISDataset
-    from lacectl.ais.model import ModelConfig
+    from lacectl.ais.model import ModelConfig              # torch: loaded only for the commands that train
     from lacectl.ais.training import TrainConfig, Trainer, nstep_errors
     augment = [a for a in args.augment.split(",") if a] if args.augment else []
     config = TrainConfig(steps=args.steps, augment=augment, epochs=args.epochs, patience=args.patience,
@@ -298,18 +297,12 @@ def cmd_train(args) -> int:
 
 
 def cmd_plot(args) -> int:
-    from pathlib import Path
-    from lacectl.ais.dataset import AISDataset
     if args.figure == "costs":
-        from lacectl.run.evaluation import Results
-        from lacectl.plots import plot_cost_trajectories
         res = {Path(r).stem: Results.from_json(r) for r in args.results}
         plot_cost_trajectories(res, args.out)
         print(f"wrote {args.out}")
         return 0
     if args.figure == "compare":
-        from lacectl.run.evaluation import Results
-        from lacectl.plots import plot_compare
         if len(args.files) != 2:
             raise ConfigError(f"plot compare: expected two benchmark result JSON files, got {len(args.files)}"
                               f"{': ' + ', '.join(args.files) if args.files else ''}")
@@ -319,18 +312,13 @@ def cmd_plot(args) -> int:
         print(f"A = {labels[0]}: {a.successes()} / {a.n}; B = {labels[1]}: {b.successes()} / {b.n}; wrote {args.out}")
         return 0
     if args.figure == "predicted":
-        from lacectl.ais.figures import predicted_figure
-        from lacectl.controllers.mpc import AISMPC
+        from lacectl.ais.figures import predicted_figure   # torch, as below
         cond = _condition(args)                       # the arguments first, before any file is read
         data = AISDataset.load(args.data)
         mpc = AISMPC.from_checkpoint(args.models[0], horizon=data.horizon, demonstration=data.meta["demonstration"])
-        ex = make_executor(args.executor, args.workers, agreed_backend(dataset=data.meta.get("backend", "")),
-                           address=args.address)
-        try:
+        with _executor(args, agreed_backend(dataset=data.meta.get("backend", ""))) as ex:
             d, corr = predicted_figure(mpc, Path(args.models[0]).name, cond, data.cost, ex, args.n, args.seed,
                                        args.out)
-        finally:
-            ex.close()
         print(f"{args.n} sequences: correlation of predicted and true cost {corr:.3f}; the MPC's plan: predicted "
               f"{d['mpc_predicted']:.4g}, true {d['mpc_true']:.4g} (random: true median {np.median(d['true']):.4g}, "
               f"min {np.min(d['true']):.4g}); wrote {args.out}")
@@ -371,7 +359,8 @@ SCENE_HELP = "scene YAML file (default: the built-in scene)"
 def _executor_options(p):
     p.add_argument("--executor", default="process", choices=["serial", "process", "ray"],
                    help="where episodes run: serial (this process), process (worker processes) or ray")
-    p.add_argument("--workers", type=_count(1), default=None, help="worker processes or Ray actors (default: all cores)")
+    p.add_argument("--workers", type=_count(1), default=None,
+                   help="worker processes or Ray actors (default: all cores)")
     p.add_argument("--address", default=None, help="a running Ray cluster's address (with --executor ray)")
 
 
@@ -384,7 +373,8 @@ def build_parser() -> argparse.ArgumentParser:
                     f"pybullet); installed: {backends_line()}")
     ap = argparse.ArgumentParser(prog="lacectl", description="Robotic shoe tying: simulate, evaluate, optimize.")
     sub = ap.add_subparsers(dest="command", required=True)
-    d = sub.add_parser("demo", formatter_class=_Help, help="run the human demonstration and print each move and every stage's verdict "
+    d = sub.add_parser("demo", formatter_class=_Help, help="run the human demonstration and print each move and every "
+                                                           "stage's verdict "
                        "(exit status 0 whenever it ran, whatever the verdicts)")
     d.add_argument("--backend", default=None, help=backend_help)
     d.add_argument("--stage", type=_stage, default="all", help=STAGE_HELP)
@@ -398,10 +388,12 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--save", default=None, metavar="FILE", help="write the episode as a trajectory file "
                    "(.npz; replay it with lacectl replay FILE --html OUT.html)")
     d.set_defaults(func=cmd_demo)
-    c = sub.add_parser("cost", formatter_class=_Help, help="build the demonstration cost (eq. 4.1) from successful demonstration runs")
+    c = sub.add_parser("cost", formatter_class=_Help, help="build the demonstration cost (eq. 4.1) from successful "
+                                                           "demonstration runs")
     c.add_argument("--backend", default=None, help=backend_help)
     c.add_argument("--stage", type=_stage, default=1, help=STAGE_HELP)
-    c.add_argument("--samples", type=_count(0), default=30, help="sampled initial conditions to run, besides the nominal one")
+    c.add_argument("--samples", type=_count(0), default=30, help="sampled initial conditions to run, besides the "
+                                                                 "nominal one")
     c.add_argument("--seed", type=int, default=0, help="seed of the sampled conditions")
     c.add_argument("--demonstration", default=None, help="open-loop, closed-loop (default), a built-in name or file")
     c.add_argument("--scene", default=None, help=SCENE_HELP)
@@ -410,7 +402,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "(OUT without .npz, plus .episodes.jsonl; their trajectories beside it) are not run again")
     _executor_options(c)
     c.set_defaults(func=cmd_cost)
-    b = sub.add_parser("benchmark", formatter_class=_Help, help="success of policies over a condition set (thesis Table 3.1)")
+    b = sub.add_parser("benchmark", formatter_class=_Help, help="success of policies over a condition set (thesis "
+                                                                "Table 3.1)")
     b.add_argument("--policy", nargs="+", default=["open-loop", "closed-loop"],
                    help="open-loop, closed-loop, a built-in demonstration name or a YAML file (several: one row each)")
     b.add_argument("--stage", type=_stage, default=1, help=STAGE_HELP)
@@ -424,15 +417,18 @@ def build_parser() -> argparse.ArgumentParser:
                    "journal, OUT/<policy>-stage<S>-<conditions>.episodes.jsonl, are not run again")
     _executor_options(b)
     b.set_defaults(func=cmd_benchmark)
-    r = sub.add_parser("replay", formatter_class=_Help, help="a saved trajectory as a 3-D replay: one self-contained HTML file (meshcat)")
+    r = sub.add_parser("replay", formatter_class=_Help, help="a saved trajectory as a 3-D replay: one self-contained "
+                                                             "HTML file (meshcat)")
     r.add_argument("file", help="a trajectory file (lacectl demo --save, lacectl benchmark --keep)")
     r.add_argument("--html", default=None, metavar="OUT", help="the HTML file to write (default: FILE with .html)")
     r.add_argument("--title", default=None, help="the page's title")
     r.set_defaults(func=cmd_replay)
-    s = sub.add_parser("search", formatter_class=_Help, help="CMA-ES policy search for robustness over initial conditions (thesis ch. 4)")
+    s = sub.add_parser("search", formatter_class=_Help, help="CMA-ES policy search for robustness over initial "
+                                                             "conditions (thesis ch. 4)")
     s.add_argument("--policy", default="open-loop", help="open-loop, closed-loop, a demonstration name or file")
     s.add_argument("--stage", type=_stage, default=1, help=STAGE_HELP)
-    s.add_argument("--samples", type=_count(1), default=4, help="initial conditions per candidate, fresh each generation")
+    s.add_argument("--samples", type=_count(1), default=4, help="initial conditions per candidate, fresh each "
+                                                                "generation")
     s.add_argument("--fixed-conditions", default=None, help="a fixed training set instead; " + CONDITIONS_HELP)
     s.add_argument("--generations", type=_count(1), default=10, help="CMA-ES generations to run")
     s.add_argument("--max-evaluations", type=_count(1), default=None, help="stop after this many episodes")
@@ -449,13 +445,15 @@ def build_parser() -> argparse.ArgumentParser:
                    "checkpoint.npz: plain arrays that replay pycma's state, never a pickle)")
     _executor_options(s)
     s.set_defaults(func=cmd_search)
-    ds = sub.add_parser("dataset", formatter_class=_Help, help="AIS dataset: episodes around a demonstration (thesis 5.4)")
+    ds = sub.add_parser("dataset", formatter_class=_Help, help="AIS dataset: episodes around a demonstration (thesis "
+                                                               "5.4)")
     ds.add_argument("--demonstration", default=None,
                     help="an open-loop demonstration (default: BACKEND-open-loop-sparse7)")
     ds.add_argument("--stage", type=_stage, default=1, help=STAGE_HELP)
     ds.add_argument("--episodes", type=_count(1), default=400, help="episodes to run")
     ds.add_argument("--seed", type=int, default=0, help="seed of the conditions and moves drawn")
-    ds.add_argument("--action-range", type=float, default=0.01, help="moves drawn within this of the demonstration's [m]")
+    ds.add_argument("--action-range", type=float, default=0.01, help="moves drawn within this of the demonstration's "
+                                                                     "[m]")
     ds.add_argument("--cost-samples", type=_count(0), default=30, help="sampled conditions for the cost's references")
     ds.add_argument("--backend", default=None, help=backend_help)
     ds.add_argument("--scene", default=None, help=SCENE_HELP)
@@ -463,7 +461,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "episodes so far are in OUT.episodes.jsonl)")
     _executor_options(ds)
     ds.set_defaults(func=cmd_dataset)
-    tr = sub.add_parser("train", formatter_class=_Help, help="train the AIS model on n-step losses (thesis 5.5, Appendix A)")
+    tr = sub.add_parser("train", formatter_class=_Help, help="train the AIS model on n-step losses (thesis 5.5, "
+                                                             "Appendix A)")
     tr.add_argument("--data", default="ais-dataset.npz", help="the dataset (lacectl dataset writes it)")
     tr.add_argument("--steps", type=_count(1), default=7, help="n of the n-step loss (1: equation error)")
     tr.add_argument("--augment", default="", help="comma-separated: action, translation")
@@ -480,7 +479,8 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--out", default="ais-model", help="folder for checkpoints, curves and the best model")
     tr.add_argument("--resume", action="store_true", help="continue the training checkpointed in --out")
     tr.set_defaults(func=cmd_train)
-    pl = sub.add_parser("plot", formatter_class=_Help, help="figures: nstep (thesis Fig. 5-2), costs (Figs. 5-3/5-4), predicted (Fig. 5-5), "
+    pl = sub.add_parser("plot", formatter_class=_Help, help="figures: nstep (thesis Fig. 5-2), costs (Figs. 5-3/5-4), "
+                                                            "predicted (Fig. 5-5), "
                         "compare (two benchmark results side by side)")
     pl.add_argument("figure", choices=["nstep", "costs", "predicted", "compare"], help="which figure")
     pl.add_argument("files", nargs="*", help="compare: two benchmark result JSON files (lacectl benchmark writes them)")

@@ -14,6 +14,7 @@ and `error`, the FileFormatError subclass to raise (DatasetError, CheckpointErro
 from __future__ import annotations
 
 import json
+import pickle
 import re
 import zipfile
 from contextlib import contextmanager
@@ -248,8 +249,6 @@ def read_model(path, what: str = "model", error=FileFormatError) -> dict:
     """A model file's contents: tensors and plain metadata (numbers, strings, lists, dicts) only,
     through torch's weights-only loader. A file that only loads by running code from it (an older
     format, or a hostile one) is refused with the command that converts a trusted one."""
-    import pickle
-    import re
 
     import torch
     p = existing_file(path, what, error)

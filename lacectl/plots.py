@@ -7,6 +7,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
+from lacectl.errors import ConfigError
 from lacectl.text import plot_text as _t
 
 
@@ -67,8 +70,8 @@ def plot_cost_trajectories(results: dict, path, title: str = "") -> Path:
 
 
 def plot_predicted_vs_true(d: dict, path, title: str = "") -> Path:
-    """d from ais.analysis.predicted_vs_true: one point per move sequence, the diagonal, and the MPC's pick (Fig. 5-5)."""
-    import numpy as np
+    """d from ais.analysis.predicted_vs_true: one point per move sequence, the diagonal, and the MPC's pick
+    (Fig. 5-5)."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5.2, 4.6))
     ok = d["success"]
@@ -93,7 +96,6 @@ def compare_outcomes(a, b) -> list[str]:
     """Per condition, which of two Results succeeded there: 'both', 'only A', 'only B' or 'neither'.
     The two must have run the same conditions (same count and labels), else a ConfigError naming the first
     that differs."""
-    from lacectl.errors import ConfigError
     if a.n != b.n:
         raise ConfigError(f"compare: {a.policy} ran {a.n} conditions ({a.conditions}) and {b.policy} {b.n} "
                           f"({b.conditions}); a per-condition comparison needs the same conditions")
@@ -110,7 +112,6 @@ def compare_outcomes(a, b) -> list[str]:
 def plot_compare(a, b, path, labels=None, title: str = "") -> Path:
     """Two benchmark Results side by side: the per-condition outcome grid (who succeeded where), success
     per stage and overall, and the final demonstration cost per condition (A against B)."""
-    import numpy as np
     from matplotlib.patches import Patch
     la, lb = labels or (a.policy, b.policy)
     joint = compare_outcomes(a, b)

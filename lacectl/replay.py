@@ -263,7 +263,8 @@ var lacectlTimeline = {timeline};
   }}
   function show(t) {{
     var done = R.moves_done[sample(t)], n = R.move_names.length, lines = [];
-    lines.push("<b>" + esc(R.backend) + "</b>, " + esc(R.condition) + " &middot; t = " + t.toFixed(2) + " / " + R.duration.toFixed(2) + " s");
+    lines.push("<b>" + esc(R.backend) + "</b>, " + esc(R.condition) + " &middot; t = " + t.toFixed(2) + " / " +
+               R.duration.toFixed(2) + " s");
     if (done < n) {{
       var st = R.move_stage[done];
       // moves numbered from 0, as `lacectl demo` prints them and a failure text names them ("move 3: ...")

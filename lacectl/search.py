@@ -28,9 +28,14 @@ from typing import Callable
 
 import numpy as np
 
+from lacectl.controllers.demonstration import resolve_demonstration
 from lacectl.errors import CheckpointError, ConfigError
+from lacectl.run.evaluation import recorded_backends, run_jobs
+from lacectl.run.executors import Job, executor_for
 from lacectl.search_checkpoint import CHECKPOINT, Checkpoint
 from lacectl.search_log import Generation, history_rows, plot_convergence, recorded_backend, write_history
+from lacectl.task.conditions import resolve_conditions, sample_conditions
+from lacectl.task.cost import DemonstrationCost
 
 __all__ = ["CHECKPOINT", "CMAPolicySearch", "CMASearch", "Generation", "SearchConfig", "recorded_backend"]
 
@@ -190,14 +195,8 @@ class CMAPolicySearch(CMASearch):
     """
 
     def __init__(self, demonstration="open-loop", *, stage=1, samples: int = 4, conditions=None,
-                 failure_penalty: float = 0.0, cost="default", executor="process", workers=None,
-                 backend: str | None = None, scene=None, address=None, config: SearchConfig | None = None,
-                 out=None):
-        from lacectl.controllers.demonstration import resolve_demonstration
-        from lacectl.run.evaluation import recorded_backends
-        from lacectl.run.executors import make_executor
-        from lacectl.task.conditions import resolve_conditions
-        from lacectl.task.cost import DemonstrationCost
+                 failure_penalty: float = 0.0, cost="default", executor="process", backend: str | None = None,
+                 config: SearchConfig | None = None, out=None):
         self.demo, backend = resolve_demonstration(demonstration, backend, **recorded_backends(executor, cost))
         self.backend = backend
         self.stage = stage
@@ -210,12 +209,11 @@ class CMAPolicySearch(CMASearch):
         if not np.isfinite(failure_penalty) or failure_penalty < 0:
             raise ConfigError(f"failure_penalty = {failure_penalty!r}: must be finite and >= 0")
         self.failure_penalty = float(failure_penalty)
-        self.cost = DemonstrationCost.shipped(backend, stage) if isinstance(cost, str) else cost
+        self.cost = DemonstrationCost.resolve(cost, backend, stage)
         if self.cost is None:
             raise ConfigError(f"no demonstration cost for backend {backend!r}, stage {stage!r}: "
                              f"build one with `lacectl cost` and pass it as cost=")
-        self._owned = isinstance(executor, str)
-        self.executor = make_executor(executor, workers, backend, scene, address) if self._owned else executor
+        self.executor = executor          # opened by run() where it is a name
         lo, hi = self.policy.bounds
         fp = {"policy": self.demo.name, "kind": self.policy.kind, "stage": str(stage), "samples": self.samples,
               "fixed_conditions": None if self.fixed is None else [c.label for c in self.fixed],
@@ -224,14 +222,11 @@ class CMAPolicySearch(CMASearch):
 
     def conditions_for(self, generation: int):
         """The generation's initial conditions: the same for every candidate (common random numbers)."""
-        from lacectl.task.conditions import sample_conditions
         if self.fixed is not None:
             return self.fixed
         return sample_conditions(self.samples, [self.config.seed, generation], f"gen{generation}")
 
     def _objective(self, generation, X):
-        from lacectl.run.evaluation import run_jobs
-        from lacectl.run.executors import Job
         conds = self.conditions_for(generation)
         jobs = [Job(i * len(conds) + j, self.policy.with_vector(x), c, self.task)
                 for i, x in enumerate(X) for j, c in enumerate(conds)]
@@ -251,11 +246,12 @@ class CMAPolicySearch(CMASearch):
                                      f"{len(self.history)} generations, {evals} episodes, seed {self.config.seed}.")
 
     def run(self, resume: bool = False, progress=print) -> "CMAPolicySearch":
+        given = self.executor
         try:
-            super().run(resume, progress)
+            with executor_for(given, self.backend) as self.executor:
+                super().run(resume, progress)
         finally:
-            if self._owned:
-                self.executor.close()
+            self.executor = given
         if self.out is not None and self.history:
             for which in ("best", "mean"):
                 self.best_demonstration(which).save(self.out / f"{which}.yaml")

@@ -1,7 +1,7 @@
 """Strings from files, escaped for what lacectl writes them into: a page's <script> and its HTML, Markdown,
-matplotlib's text, and the terminal. A name or a failure text from a file someone sent (a demonstration's policy name, a trajectory's
-move names) is data wherever it goes: it shows as written and can neither run nor change the markup around it
-(docs/security.md). One escaper per context, here, so every writer escapes alike.
+matplotlib's text, and the terminal. A name or a failure text from a file someone sent (a demonstration's
+policy name, a trajectory's move names) is data wherever it goes: it shows as written and can neither run nor
+change the markup around it (docs/security.md). One escaper per context, here, so every writer escapes alike.
 """
 from __future__ import annotations
 

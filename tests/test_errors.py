@@ -39,7 +39,8 @@ def _search(path, tmp_path):
 # --- condition sets -----------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("text, message", [
-    ("name: cut\nconditions:\n  - [[0.01, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0,", "malformed YAML at line 3"),  # truncated
+    ("name: cut\nconditions:\n  - [[0.01, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0,",          # truncated
+     "malformed YAML at line 3"),
     ("name: none\nconditions: []\n", "'conditions' is empty"),
     ("", "an empty file"),
 ], ids=["truncated", "empty set", "empty file"])
@@ -389,3 +390,34 @@ def test_a_malformed_search_history_names_the_file(tmp_path):
         recorded_backend(tmp_path)
     (tmp_path / "history.json").write_text(json.dumps({"fingerprint": {"backend": "mujoco"}}))
     assert recorded_backend(tmp_path) == "mujoco"
+
+
+# --- what a run scores with, where it runs (issue 30, item 2) -----------------------------------------------
+
+@pytest.mark.parametrize("cost", ["defualt", "", 3.0])
+def test_every_entry_point_refuses_an_unknown_cost_the_same_way(cost):
+    """evaluate, the search and the env all read `cost` through DemonstrationCost.resolve (the search and the env
+    took any string for the default before)."""
+    from lacectl.envs.shoe import ShoeEnv
+    from lacectl.run.evaluation import evaluate
+    from lacectl.search import CMAPolicySearch
+    message = rf"cost = {cost!r}: expected 'default', a DemonstrationCost or None"
+    for start in (lambda: evaluate("closed-loop", 1, executor="serial", cost=cost),
+                  lambda: CMAPolicySearch("open-loop", cost=cost, executor="serial"),
+                  lambda: ShoeEnv(cost=cost)):
+        with pytest.raises(ConfigError, match=message.replace("(", r"\(").replace(")", r"\)")):
+            start()
+
+
+def test_an_executor_passed_in_stays_open_and_a_bad_name_is_refused(system):
+    """executor_for: the caller's executor is the caller's to close (evaluate leaves it open, to run again on the
+    same simulator); a name that is no executor is refused naming it."""
+    from lacectl.run.evaluation import evaluate
+    from lacectl.run.executors import SerialExecutor, executor_for
+    ex = SerialExecutor(system=system)
+    first = evaluate("closed-loop", 1, executor=ex)
+    again = evaluate("closed-loop", 1, executor=ex)
+    assert again.outcomes() == first.outcomes()
+    with pytest.raises(ConfigError, match="executor = 'threads'"):
+        with executor_for("threads", "pybullet"):
+            pass

@@ -59,7 +59,8 @@ def test_serial_results(serial_results, system, demo):
 
 
 def test_process_pool_gives_identical_results_and_reuses_workers(serial_results, closed, tmp_path):
-    r = evaluate(closed, N, executor="process", workers=2)
+    with ProcessExecutor(workers=2, backend="pybullet") as pool:
+        r = evaluate(closed, N, executor=pool)
     assert r.outcomes() == serial_results.outcomes() and r.workers == 2
     pids = {}
     for e in r.episodes:
@@ -140,7 +141,8 @@ def test_ray_raises_a_worker_build_error_as_itself(closed):
     from lacectl.errors import ConfigError
     try:
         with pytest.raises(ConfigError, match=r"scene.sim.timestep = 0.003"):
-            evaluate(closed, 1, executor="ray", workers=1, scene=SceneConfig.from_dict(BAD_SCENE))
+            with make_executor("ray", 1, "pybullet", SceneConfig.from_dict(BAD_SCENE)) as ex:
+                evaluate(closed, 1, executor=ex)
     finally:
         ray.shutdown()
 

@@ -1,8 +1,8 @@
 """An interrupted run keeps what finished (issue 31): the episode journal, --resume to the uninterrupted results,
 one line on SIGINT/SIGTERM, a journal that survives SIGKILL, and one process per --out at a time.
 
-The benchmark here is a real PyBullet one, made short: the closed-loop demonstration's first move alone (about 2 s
-an episode), from the first three benchmark conditions. Processes are real, and signalled once the journal
+The benchmark here is a real PyBullet one, made short: the closed-loop demonstration's first move alone (a short
+episode), from the first three benchmark conditions. Processes are real, and signalled once the journal
 shows a finished episode (polled; the deadline only guards against a hang)."""
 import json
 import os

@@ -9,7 +9,6 @@ import dataclasses
 import typing
 from pathlib import Path
 
-import numpy as np
 import pytest
 import yaml
 
@@ -17,7 +16,6 @@ import lacectl
 from lacectl import ConfigError, SceneConfig
 from lacectl.controllers.demonstration import Demonstration
 from lacectl.errors import FileFormatError
-from lacectl.sim import scene as scene_module
 from lacectl.task import conditions
 
 ROOT = Path(__file__).resolve().parents[1]

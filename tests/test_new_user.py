@@ -4,7 +4,6 @@ import argparse
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
@@ -104,7 +103,9 @@ def test_stage_help_names_every_stage():
 def test_a_script_piped_into_python_starts_workers(tmp_path):
     """`python - < script.py` (or a tutorial pasted into a pipe): its spawned workers start, as for a file."""
     code = ("from lacectl.run.evaluation import evaluate\n"
-            "r = evaluate('mujoco-closed-loop', 1, stage=1, workers=1, backend='mujoco')\n"
+            "from lacectl.run.executors import ProcessExecutor\n"
+            "with ProcessExecutor(workers=1, backend='mujoco') as pool:\n"
+            "    r = evaluate('mujoco-closed-loop', 1, stage=1, executor=pool)\n"
             "print('lifted', r.successes(), 'of', r.n)\n")
     done = subprocess.run([sys.executable, "-"], input=code, cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-2000:]
@@ -114,6 +115,6 @@ def test_a_script_piped_into_python_starts_workers(tmp_path):
 def test_a_script_that_starts_workers_without_the_guard_is_told_so(tmp_path):
     script = tmp_path / "unguarded.py"
     script.write_text("from lacectl.run.evaluation import evaluate\n"
-                      "evaluate('mujoco-closed-loop', 1, stage=1, workers=1, backend='mujoco')\n")
+                      "evaluate('mujoco-closed-loop', 1, stage=1, backend='mujoco')\n")
     done = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert done.returncode != 0 and "if __name__ == '__main__':" in done.stderr.splitlines()[-1]

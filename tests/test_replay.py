@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 from PIL import Image
 
-import lacectl
 from lacectl.cli import main
 from lacectl.errors import ConfigError
 from lacectl.replay import ARMS, LACE_COLORS, export_replay, replay_timeline
@@ -76,7 +75,8 @@ def test_the_page_and_the_renderers_share_one_palette(page, system):
     from lacectl.sim.scene import SceneConfig
     from lacectl_mujoco.system import engine_settings, scene_xml
     want = {"shoe": palette.SHOE, "connector": palette.CONNECTOR, "fingers": palette.FINGER,
-            **{f"{arm} lace": palette.LACE[arm] for arm in ARMS}, **{f"{arm} gripper": palette.GRIPPER[arm] for arm in ARMS}}
+            **{f"{arm} lace": palette.LACE[arm] for arm in ARMS},
+            **{f"{arm} gripper": palette.GRIPPER[arm] for arm in ARMS}}
     shown = {c["path"]: c["object"]["materials"][0]["color"] for c in _commands(page.read_text())
              if c["type"] == "set_object"}
     on_page = {"shoe": shown["/lacectl/shoe"], "connector": shown["/lacectl/connector"],
@@ -242,7 +242,8 @@ class Chromium:
         self.events.clear()
 
     def js(self, expression):
-        return self.call("Runtime.evaluate", session=True, expression=expression, returnByValue=True)["result"].get("value")
+        reply = self.call("Runtime.evaluate", session=True, expression=expression, returnByValue=True)
+        return reply["result"].get("value")
 
     def wait_for(self, expression, what, deadline_s=120):
         """Poll until `expression` is true; a deadline only so a broken page cannot hang the suite."""

@@ -1,9 +1,11 @@
-"""CMA-ES search: converges on a known optimum, same seed same history, kill-and-resume exact, real search end to end."""
+"""CMA-ES search: converges on a known optimum, same seed same history, kill-and-resume exact, a real search end
+to end."""
 import numpy as np
 import pytest
 
 from lacectl import Demonstration
 from lacectl.errors import CheckpointError
+from lacectl.run.executors import ProcessExecutor
 from lacectl.search import CMAPolicySearch, CMASearch, SearchConfig
 
 TARGET = np.array([0.3, -0.2, 0.1, 0.0, 0.25])
@@ -103,8 +105,9 @@ def test_bad_checkpoints_are_clear_errors(tmp_path):
 
 def test_a_tiny_real_search_runs_end_to_end_through_the_process_pool(tmp_path):
     lines = []
-    s = CMAPolicySearch("open-loop", samples=1, workers=2, out=tmp_path,
-                        config=SearchConfig(popsize=4, generations=2, seed=1)).run(progress=lines.append)
+    with ProcessExecutor(workers=2, backend="pybullet") as pool:
+        s = CMAPolicySearch("open-loop", samples=1, executor=pool, out=tmp_path,
+                            config=SearchConfig(popsize=4, generations=2, seed=1)).run(progress=lines.append)
     assert [g.evaluations for g in s.history] == [4, 8]
     assert all(g.best <= g.median and g.best > 0 for g in s.history)
     assert len(lines) == 3 and "sigma" in lines[0] and "stopped after 2 generations" in lines[-1]

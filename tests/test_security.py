@@ -96,7 +96,8 @@ def test_an_old_format_model_converts_once_asked_and_then_loads_safely(tmp_path)
     from lacectl.ais.model import AISModel, ModelConfig
     m = AISModel(ModelConfig(obs_dim=3, act_dim=2, horizon=2, latent=2, hidden=[4]))
     sd = {k: v.numpy() for k, v in m.state_dict().items()}          # numpy arrays: the old, pickled kind
-    torch.save({"config": m.checkpoint()["config"], "state_dict": sd, "val_loss": np.float64(0.25)}, tmp_path / "old.pt")
+    old = {"config": m.checkpoint()["config"], "state_dict": sd, "val_loss": np.float64(0.25)}
+    torch.save(old, tmp_path / "old.pt")
     with pytest.raises(FileFormatError, match=rf"python -m lacectl.ais.convert {tmp_path / 'old.pt'} NEW.pt"):
         AISModel.load(tmp_path / "old.pt")
     assert convert.main([str(tmp_path / "old.pt"), str(tmp_path / "new.pt")]) == 0
@@ -257,7 +258,8 @@ def test_a_condition_set_with_a_python_tag(tmp_path, marker):
     path.write_text(f"name: evil\nconditions: {_yaml_payload(marker)}\n")
     _hostile(lambda: yaml.unsafe_load(path.read_text()), marker)
     _refused(lambda: load_condition_set(str(path)), marker, FileFormatError,
-             r"condition set .*set.yaml: could not determine a constructor .*a tag that builds a Python object is refused")
+             r"condition set .*set.yaml: could not determine a constructor .*a tag that builds a Python object is "
+             r"refused")
 
 
 def test_a_scene_with_a_python_tag(tmp_path, marker):

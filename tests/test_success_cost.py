@@ -94,7 +94,7 @@ def test_the_shoe_point_the_halves_share_is_not_a_crossing():
     left = np.array([[0, 0, 0], [1, 0, 0.1], [1, 1, 0.1], [-1, 1, 0.1]])    # shoe to tip
     right = np.c_[np.zeros(28), np.linspace(0, 2, 28), np.zeros(28)]       # shoe to tip
     seg = np.linspace(0, 1, 10)[:-1, None]
-    left = np.r_[*(p + seg * (q - p) for p, q in zip(left[:-1], left[1:])), left[-1:]][::-1]   # tip to shoe
+    left = np.concatenate([*(p + seg * (q - p) for p, q in zip(left[:-1], left[1:])), left[-1:]])[::-1]  # tip to shoe
     keypoints = np.r_[left, right[1:]]
     assert keypoints.shape == (55, 3) and (keypoints[27] == 0).all()
     assert len(crossings(left, right, (0, 0, 1))) == 1

@@ -171,7 +171,8 @@ def test_failures_are_grouped_by_where_they_happened():
     both = ("stage 1: left gripper does not touch the left lace; move 8: simulation diverged: right lace broke "
             "its joint limit: a joint at 1.50 rad, limit 1.0 rad")
     eps = [EpisodeResult(0, "c0", {1: False, 2: False}, both, None, None, 0, 0, 12, 0, ""),
-           EpisodeResult(1, "c1", {1: True, 2: False}, "stage 2: no first throw: |Lk| = 0.09", None, None, 0, 0, 12, 0, ""),
+           EpisodeResult(1, "c1", {1: True, 2: False}, "stage 2: no first throw: |Lk| = 0.09", None, None, 0, 0, 12, 0,
+                         ""),
            EpisodeResult(2, "c2", {1: True, 2: True}, "", None, None, 0, 0, 12, 0, "")]
     r = Results("p", "open-loop", "all", "benchmark", "pybullet", "serial", 1, 1.0, eps)
     assert r.failures_by_stage() == {

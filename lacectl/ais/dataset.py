@@ -17,11 +17,15 @@ from pathlib import Path
 
 import numpy as np
 
+from lacectl.controllers.demonstration import resolve_demonstration
 from lacectl.errors import ConfigError, DatasetError
+from lacectl.files import npz_json, read_npz
 from lacectl.task.conditions import sample_conditions
+from lacectl.sim.inputs import InitialCondition
 from lacectl.sim.spec import ACT_DIM, OBS_DIM
 from lacectl.task.cost import DemonstrationCost
-from lacectl.run.executors import Job, make_executor
+from lacectl.run.evaluation import EpisodeLog, build_demonstration_cost, fingerprint, recorded_backends, run_jobs
+from lacectl.run.executors import Job, executor_for
 from lacectl.run.journal import RunLock
 
 FORMAT = "lacectl-ais-dataset-1"
@@ -75,7 +79,6 @@ class AISDataset:
     @classmethod
     def load(cls, path, expect: dict | None = None) -> "AISDataset":
         """Load, and check that the metadata entries in `expect` match (e.g. demonstration, horizon)."""
-        from lacectl.files import npz_json, read_npz
         path = Path(path)
         f = read_npz(path, "dataset", ("y", "u", "c", "success", "references", "meta"), DatasetError)
         meta = npz_json(f, "meta", path, "dataset", DatasetError)
@@ -104,10 +107,13 @@ class AISDataset:
                                                    **self.meta.get("cost_meta", {})})
 
 
+DATASET_DEMONSTRATION = "open-loop-sparse7"     # the backend's stage 1 in 7 sparse moves
+
+
 def generate_dataset(out, demonstration=None, *, stage=1, episodes: int = 400,
                      seed: int = 0, action_range: float = 0.01, cost: DemonstrationCost | None = None,
-                     cost_samples: int = 30, cost_seed: int = 20210603, executor="process", workers=None,
-                     backend: str | None = None, scene=None, address=None, progress=None) -> AISDataset:
+                     cost_samples: int = 30, cost_seed: int = 20210603, executor="process",
+                     backend: str | None = None, progress=None) -> AISDataset:
     """Generate (or resume) the dataset at `out`, keeping each episode as it finishes.
 
     The cost's references go to `<out>.partial.npz` first, then each episode, as it finishes, to the journal
@@ -116,12 +122,11 @@ def generate_dataset(out, demonstration=None, *, stage=1, episodes: int = 400,
     it runs, `<out>.lock` keeps a second generation of the same `out` from starting. Stopped by SIGINT/SIGTERM,
     it raises Interrupted saying what it kept.
 
-    demonstration: an open-loop one, by default the backend's stage 1 in 7 sparse moves. backend:
-    default the one the demonstration, executor or cost records (and a resumed file must agree)."""
-    from lacectl.controllers.demonstration import resolve_demonstration
-    from lacectl.run.evaluation import EpisodeLog, build_demonstration_cost, fingerprint, recorded_backends, run_jobs
+    demonstration: an open-loop one, by default the backend's stage 1 in 7 sparse moves. executor: as evaluate's
+    (an executor object, or a name opened for this call). backend: default the one the demonstration, executor or
+    cost records (and a resumed file must agree)."""
     out = Path(out)
-    demo, backend = resolve_demonstration(demonstration or "open-loop-sparse7", backend,
+    demo, backend = resolve_demonstration(demonstration or DATASET_DEMONSTRATION, backend,
                                           **recorded_backends(executor, cost))
     policy = demo.policy(stage)
     T = len(policy)
@@ -135,59 +140,49 @@ def generate_dataset(out, demonstration=None, *, stage=1, episodes: int = 400,
             "stage": str(stage), "horizon": T, "seed": seed, "action_range": action_range, "backend": backend,
             "episodes_requested": int(episodes), "cost_samples": cost_samples, "cost_seed": cost_seed}
     partial, journal = (out.with_name(out.name + s) for s in (".partial.npz", ".episodes.jsonl"))
-    with RunLock(out.with_name(out.name + ".lock"), f"dataset {out}"):
-        owned = isinstance(executor, str)
-        ex = make_executor(executor, workers, backend, scene, address) if owned else executor
-        try:
-            if partial.exists() or out.exists():
-                done = AISDataset.load(partial if partial.exists() else out,
-                                       {k: v for k, v in want.items() if k != "episodes_requested"})
-                cost = done.cost
-                if done.episodes >= episodes:
-                    return done
-            else:
-                if cost is None:
-                    from lacectl.sim.inputs import InitialCondition
-                    conds = [InitialCondition.nominal()] + sample_conditions(cost_samples, cost_seed, "cost")
-                    cost = build_demonstration_cost(demo, conds, stage, executor=ex, backend=backend)
-                if cost.horizon != T + 1:
-                    raise ConfigError(f"cost horizon {cost.horizon} does not fit {T} moves ({T + 1} observations)")
-                done = AISDataset(np.zeros((0, T + 1, OBS_DIM)), np.zeros((0, T, ACT_DIM)), np.zeros((0, T + 1)),
-                                  np.zeros(0, bool), cost.references, {**want, "cost_meta": cost.meta, "episodes": 0})
-                done.save(partial)                        # the references, before any episode runs
-            conds = sample_conditions(episodes, seed, "ais")
-            lo, hi = policy.bounds
-            jobs = []
-            for i in range(done.episodes, episodes):
-                noise = np.random.default_rng([seed, i]).uniform(-action_range, action_range, policy.vector.size)
-                jobs.append(Job(i, policy.with_vector(np.clip(policy.vector + noise, lo, hi)), conds[i],
-                                demo.task(stage)))
-            start, succeeded = done.episodes, int(done.success.sum())
-            run = {"dataset": {k: v for k, v in want.items() if k != "episodes_requested"},
-                   "references": fingerprint(done.references)}
-            log = EpisodeLog(journal, run, episodes, resume=True, extra=lambda traj: {"y": traj.y.tolist()})
-            try:
-                results = run_jobs(ex, jobs, None, progress and (lambda n, _, s, t: progress(
-                    start + n, episodes, succeeded + s, t)), None, log)
-            finally:
-                log.close()
-            ys, us, cs = [], [], []
-            for e in jobs:
-                y = np.full((T + 1, OBS_DIM), np.nan)
-                if e.index in log.extras:
-                    obs = np.array(log.extras[e.index]["y"], dtype=float)
-                    y[:len(obs)] = obs
-                ys.append(y)
-                us.append(e.policy.params.reshape(T, ACT_DIM))
-                cs.append([cost(y[t], t) if np.isfinite(y[t]).all() else np.nan for t in range(T + 1)])
-            done = AISDataset(np.concatenate([done.y, ys]), np.concatenate([done.u, us]),
-                              np.concatenate([done.c, cs]),
-                              np.concatenate([done.success, [r.succeeded for r in results]]), done.references,
-                              {**done.meta, "episodes": episodes, "episodes_requested": int(episodes)})
-            done.save(out)
-            partial.unlink(missing_ok=True)
-            journal.unlink(missing_ok=True)
-            return done
-        finally:
-            if owned:
-                ex.close()
+    with RunLock(out.with_name(out.name + ".lock"), f"dataset {out}"), executor_for(executor, backend) as ex:
+        if partial.exists() or out.exists():
+            done = AISDataset.load(partial if partial.exists() else out,
+                                   {k: v for k, v in want.items() if k != "episodes_requested"})
+            cost = done.cost
+            if done.episodes >= episodes:
+                return done
+        else:
+            if cost is None:
+                conds = [InitialCondition.nominal()] + sample_conditions(cost_samples, cost_seed, "cost")
+                cost = build_demonstration_cost(demo, conds, stage, executor=ex, backend=backend)
+            if cost.horizon != T + 1:
+                raise ConfigError(f"cost horizon {cost.horizon} does not fit {T} moves ({T + 1} observations)")
+            done = AISDataset(np.zeros((0, T + 1, OBS_DIM)), np.zeros((0, T, ACT_DIM)), np.zeros((0, T + 1)),
+                              np.zeros(0, bool), cost.references, {**want, "cost_meta": cost.meta, "episodes": 0})
+            done.save(partial)                        # the references, before any episode runs
+        conds = sample_conditions(episodes, seed, "ais")
+        lo, hi = policy.bounds
+        jobs = []
+        for i in range(done.episodes, episodes):
+            noise = np.random.default_rng([seed, i]).uniform(-action_range, action_range, policy.vector.size)
+            jobs.append(Job(i, policy.with_vector(np.clip(policy.vector + noise, lo, hi)), conds[i],
+                            demo.task(stage)))
+        start, succeeded = done.episodes, int(done.success.sum())
+        run = {"dataset": {k: v for k, v in want.items() if k != "episodes_requested"},
+               "references": fingerprint(done.references)}
+        with EpisodeLog(journal, run, episodes, resume=True, extra=lambda traj: {"y": traj.y.tolist()}) as log:
+            results = run_jobs(ex, jobs, None, progress and (lambda n, _, s, t: progress(
+                start + n, episodes, succeeded + s, t)), None, log)
+        ys, us, cs = [], [], []
+        for e in jobs:
+            y = np.full((T + 1, OBS_DIM), np.nan)
+            if e.index in log.extras:
+                obs = np.array(log.extras[e.index]["y"], dtype=float)
+                y[:len(obs)] = obs
+            ys.append(y)
+            us.append(e.policy.params.reshape(T, ACT_DIM))
+            cs.append([cost(y[t], t) if np.isfinite(y[t]).all() else np.nan for t in range(T + 1)])
+        done = AISDataset(np.concatenate([done.y, ys]), np.concatenate([done.u, us]),
+                          np.concatenate([done.c, cs]),
+                          np.concatenate([done.success, [r.succeeded for r in results]]), done.references,
+                          {**done.meta, "episodes": episodes, "episodes_requested": int(episodes)})
+        done.save(out)
+        partial.unlink(missing_ok=True)
+        journal.unlink(missing_ok=True)
+        return done

@@ -16,6 +16,7 @@ from torch import nn
 
 from lacectl.errors import ConfigError, FileFormatError
 from lacectl.sim.spec import ACT_DIM, OBS_DIM
+from lacectl.files import read_model, require_keys
 
 
 @dataclass
@@ -97,13 +98,11 @@ class AISModel(nn.Module):
     @classmethod
     def load(cls, path) -> "AISModel":
         """A model file, read with lacectl.files.read_model (torch's weights-only loader)."""
-        from lacectl.files import read_model
         return model_from_file(read_model(path), path)
 
 
 def model_from_file(ckpt: dict, path, what: str = "model", error=FileFormatError) -> AISModel:
     """The AISModel in a checkpoint read from `path`; what is missing or does not fit is an error naming it."""
-    from lacectl.files import require_keys
     require_keys(ckpt, ("config", "state_dict"), path, what, error)
     try:
         return AISModel.from_checkpoint(ckpt)

@@ -32,6 +32,7 @@ from lacectl.ais.dataset import AISDataset
 from lacectl.ais.model import AISModel, ModelConfig, check_plain, model_from_file, nstep_losses
 from lacectl.files import read_model, require_keys
 from lacectl.sim.spec import POSITION_ENTRIES
+from lacectl.plots import pyplot, save
 
 
 @dataclass
@@ -257,7 +258,6 @@ class Trainer:
         (self.out / "train.json").write_text(json.dumps({"fingerprint": self.fingerprint,
                                                          "best_epoch": self.best_epoch,
                                                          "best_val": self.best_val}, indent=1))
-        from lacectl.plots import pyplot, save
         plt = pyplot()
         e = [h["epoch"] for h in self.history]
         fig, ax = plt.subplots(1, 2, figsize=(10, 3.6))

@@ -30,11 +30,15 @@ from __future__ import annotations
 
 import time
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 
 import numpy as np
 
+from lacectl.controllers.demonstration import Demonstration
 from lacectl.controllers.qp import QPSolver, make_solver
 from lacectl.errors import ConfigError, FileFormatError
+from lacectl.files import read_model
+from lacectl.sim.inputs import Move
 from lacectl.sim.spec import ACT_DIM
 
 
@@ -262,10 +266,7 @@ class AISMPC:
         backend come from that demonstration (backend: else the dataset's). Other options
         (du, u_max, solver, solver_options, name, ...) go to AISMPC.
         """
-        from pathlib import Path
 
-        from lacectl.controllers.demonstration import Demonstration
-        from lacectl.files import read_model
         p = Path(path)
         p = p / "best.pt" if p.is_dir() else p
         ckpt = read_model(p)
@@ -295,7 +296,6 @@ class AISMPC:
     def act(self, observation, t: int, system=None) -> tuple:
         """(the move at `t`, the solve's SolveInfo as a dict): the first planned move, or the demonstration's
         where the solve failed; rollout keeps the info with the move (Trajectory.policy_info)."""
-        from lacectl.sim.inputs import Move
         z1 = self.ais.encode(observation.y, t)
         U, info = self.qp.solve(z1, t)
         if U is None:

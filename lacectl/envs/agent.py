@@ -17,7 +17,7 @@ import json
 
 import numpy as np
 
-from lacectl.envs.shoe import ActionMap, to_observation
+from lacectl.envs.shoe import ActionMap, ShoeEnv, to_observation
 from lacectl.errors import ConfigError, FileFormatError
 from lacectl.files import npz_json, read_npz
 from lacectl.sim.inputs import Move
@@ -90,7 +90,6 @@ class AgentPolicy:
         wrappers (the action mapping is the outermost one, ResidualActions' where it is wrapped in it; the task the
         ShoeEnv's); obs_rms: VecNormalize's running mean / var, if used."""
         import torch
-        from lacectl.envs.shoe import ShoeEnv
         shoe = env.unwrapped if hasattr(env, "unwrapped") else env
         if not isinstance(shoe, ShoeEnv):
             raise ConfigError(f"env: expected a ShoeEnv, got {type(shoe).__name__}")

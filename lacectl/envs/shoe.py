@@ -210,7 +210,7 @@ class ShoeEnv(gym.Env):
         self.render_mode = render_mode
         self.demonstration, backend = resolve_demonstration(demonstration or "open-loop", backend)
         self.backend, self.scene, self.stage = backend, scene or SceneConfig(), stage
-        cost = DemonstrationCost.shipped(backend, stage) if isinstance(cost, str) else cost
+        cost = DemonstrationCost.resolve(cost, backend, stage)
         self.task = self.demonstration.task(stage, cost)
         self.actions = ActionMap("move")
         self.action_space = self.actions.space

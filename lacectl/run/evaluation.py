@@ -12,6 +12,7 @@ import json
 import os
 import re
 import time
+from contextlib import nullcontext
 from urllib.parse import quote
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -19,9 +20,9 @@ from pathlib import Path
 import numpy as np
 
 from lacectl.controllers.demonstration import Demonstration, resolve_demonstration
-from lacectl.errors import ConfigError, FileFormatError
+from lacectl.errors import FileFormatError
 from lacectl.files import read_json, require_keys
-from lacectl.run.executors import Job, make_executor
+from lacectl.run.executors import Job, executor_for
 from lacectl.run.journal import Journal, interrupted
 from lacectl.run.trajectory import Trajectory
 from lacectl.sim.backends import agreed_backend
@@ -287,6 +288,12 @@ class EpisodeLog:
     def close(self) -> None:
         self.journal.close()
 
+    def __enter__(self) -> "EpisodeLog":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
 
 def recorded_backends(executor, cost) -> dict:
     """The backends an executor object and a DemonstrationCost record ('' where they record none), for
@@ -296,16 +303,17 @@ def recorded_backends(executor, cost) -> dict:
 
 
 def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = None, executor="process",
-             workers=None, backend: str | None = None, scene=None, address=None, cost="default",
-             keep_trajectories: bool = False, pose_every: float | None = None, progress=None,
-             name: str | None = None, journal=None, resume: bool = False) -> Results:
+             backend: str | None = None, cost="default", keep_trajectories: bool = False,
+             pose_every: float | None = None, progress=None, name: str | None = None, journal=None,
+             resume: bool = False) -> Results:
     """Run `policy` from every condition and collect the results.
 
     policy: a Demonstration, 'open-loop' / 'closed-loop', a demonstration file (run through `stage`),
     or any policy object (in `task`, default the task it names: e.g. AISMPC knows its stages).
     conditions: anything resolve_conditions takes ('benchmark', 'heldout', a file, 'N', 'sample:N:SEED',
-    a list). executor: 'serial', 'process' (default, all cores), 'ray', or an executor object (kept
-    open, for many evaluations). backend: default the one the policy, executor or cost records.
+    a list). executor: an executor object (make_executor: its workers, scene and cluster address; kept open, for
+    many evaluations), or 'serial', 'process' (default, all cores) or 'ray' with their defaults, opened for this
+    call. backend: default the one the policy, executor or cost records.
     cost: 'default' (the shipped one, if any), a DemonstrationCost, or None.
     keep_trajectories: keep each episode's Trajectory (Results.trajectories), with the poses between moves every
     `pose_every` sim seconds where given (for a replay). progress(done, total, successes, elapsed_s) is called
@@ -325,18 +333,13 @@ def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = Non
         task = task or Task.for_policy(policy)
         backend = agreed_backend(backend, policy=getattr(policy, "backend", ""), **recorded)
     set_name, conds = resolve_conditions(conditions)
-    if isinstance(cost, str):
-        if cost != "default":
-            raise ConfigError(f"cost = {cost!r}: expected 'default', a DemonstrationCost or None")
-        cost = DemonstrationCost.shipped(backend, stage)
+    cost = DemonstrationCost.resolve(cost, backend, stage)
     jobs = [Job(i, pol, c, task.without_cost(), pose_every if keep_trajectories else None)
             for i, c in enumerate(conds)]
-    owned = isinstance(executor, str)
-    ex = make_executor(executor, workers, backend, scene, address) if owned else executor
     t0 = time.perf_counter()
     trajectories = {} if keep_trajectories else None
     log = None
-    try:
+    with executor_for(executor, backend) as ex:
         if journal is not None:
             path, folder = journal_paths(journal)
             run = {"policy": name or label, "kind": kind,
@@ -347,12 +350,8 @@ def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = Non
                    "cost_digest": fingerprint(None if cost is None else cost.references),
                    "trajectories": [keep_trajectories, pose_every if keep_trajectories else None]}
             log = EpisodeLog(path, run, len(jobs), resume=resume, folder=folder if keep_trajectories else None)
-        results = run_jobs(ex, jobs, cost, progress, trajectories, log)
-    finally:
-        if log is not None:
-            log.close()
-        if owned:
-            ex.close()
+        with log or nullcontext():
+            results = run_jobs(ex, jobs, cost, progress, trajectories, log)
     return Results(name or label, kind, str(stage), set_name, backend, ex.name, ex.workers,
                    time.perf_counter() - t0, results, trajectories or {})
 

@@ -33,6 +33,8 @@ from typing import Iterator, Protocol
 
 from lacectl.errors import ConfigError, MissingExtraError, WorkerError
 from lacectl.sim.scene import SceneConfig
+from lacectl.run.rollout import rollout
+from lacectl.sim.backends import make_system
 
 
 @dataclass
@@ -87,12 +89,10 @@ class _EpisodeRunner:
     """A built system and the count of episodes it has run; what every worker holds."""
 
     def __init__(self, backend: str, scene: dict | None, system=None):
-        from lacectl.sim.backends import make_system
         self.system = system or make_system(backend, SceneConfig.from_dict(scene) if scene else SceneConfig())
         self.count = 0
 
     def run(self, job: Job) -> JobOutput:
-        from lacectl.run.rollout import rollout
         self.count += 1
         t0 = time.perf_counter()
         try:
@@ -397,3 +397,15 @@ def make_executor(name: str, workers: int | None = None, backend: str = "", scen
     if name == "ray":
         return RayExecutor(workers, backend, scene, address=address)
     raise ConfigError(f"executor = {name!r}: expected one of {sorted(EXECUTORS)}")
+
+
+@contextmanager
+def executor_for(executor, backend: str):
+    """The executor a run uses: an executor object as given (its owner closes it), or, by name ('serial',
+    'process', 'ray'), one with the defaults opened for `backend` and closed when the run ends. Workers, scene or
+    a cluster address are the executor's to know: make_executor(name, workers, backend, scene, address)."""
+    if not isinstance(executor, str):
+        yield executor
+        return
+    with make_executor(executor, backend=backend) as ex:
+        yield ex

@@ -24,6 +24,7 @@ from lacectl.run.records import LacePoses, MoveRecord
 from lacectl.run.trajectory import Trajectory
 from lacectl.sim.inputs import Move
 from lacectl.task.task import Task
+from lacectl.controllers.demonstration import Demonstration
 
 
 class EpisodeLoop:
@@ -172,7 +173,6 @@ def _move_and_info(acted) -> tuple:
 def run_demonstration(system, demonstration="", ic=None, stage="all", callback=None,
                       pose_every: float | None = None) -> Trajectory:
     """Run a demonstration (default: the backend's open-loop one) through `stage`, judging each stage."""
-    from lacectl.controllers.demonstration import Demonstration
     demo = (demonstration if isinstance(demonstration, Demonstration)
             else Demonstration.load(demonstration or f"{system.info.backend}-open-loop"))
     return rollout(system, demo.policy(stage), ic, task=demo.task(stage), callback=callback, pose_every=pose_every)

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from lacectl.errors import ConfigError, FileFormatError
+from lacectl.files import npz_json, read_npz
 
 
 DIVERGED_COST = 1e6   # the cost of a state that is no longer finite
@@ -90,9 +91,19 @@ class DemonstrationCost:
         return cls.load(path) if path.is_file() else None
 
     @classmethod
+    def resolve(cls, cost, backend: str, stage) -> "DemonstrationCost | None":
+        """What a run scores with, from what its caller gave: 'default' (the shipped one for `backend` and
+        `stage`, None where none ships), a DemonstrationCost as is, or None (no cost). Anything else is refused
+        the same way at every entry point (evaluate, the search, the env)."""
+        if isinstance(cost, cls) or cost is None:
+            return cost
+        if isinstance(cost, str) and cost == "default":
+            return cls.shipped(backend, stage)
+        raise ConfigError(f"cost = {cost!r}: expected 'default', a DemonstrationCost or None")
+
+    @classmethod
     def load(cls, path) -> "DemonstrationCost":
         """A cost file written by save (lacectl.files.read_npz: plain arrays only)."""
-        from lacectl.files import npz_json, read_npz
         f = read_npz(path, "cost", ("references", "meta"))
         meta = npz_json(f, "meta", path, "cost")
         try:
