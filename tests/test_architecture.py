@@ -11,8 +11,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 # bottom up; a module may import its own layer and those below it
 LAYERS = {"errors": 0, "files": 0, "text": 0, "sim": 1, "task": 2, "controllers": 3, "run": 4, "plots": 4,
-          "replay": 4, "ais": 5, "search": 5, "search_checkpoint": 5, "search_log": 5, "envs": 5, "cli": 6,
-          "__init__": 6}
+          "replay": 4, "ais": 5, "search": 5, "search_checkpoint": 5, "search_log": 5, "envs": 5, "conformance": 5,
+          "cli": 6, "__init__": 6}
 ENGINES = {"pybullet", "pybullet_utils", "mujoco", "pydrake", "lacectl_pybullet", "lacectl_mujoco", "lacectl_drake"}
 
 
@@ -46,7 +46,8 @@ CORE = sorted(p for p in (ROOT / "lacectl").rglob("*.py"))
 def test_every_core_module_has_a_layer():
     for path in CORE:
         top = path.relative_to(ROOT / "lacectl").with_suffix("").parts[0]
-        assert top in LAYERS, f"{path.relative_to(ROOT)}: put it in a layer (tests/test_architecture.py, docs/architecture.md)"
+        assert top in LAYERS, (f"{path.relative_to(ROOT)}: put it in a layer (tests/test_architecture.py, "
+                               f"docs/architecture.md)")
 
 
 @pytest.mark.parametrize("path", CORE, ids=lambda p: str(p.relative_to(ROOT)))
@@ -69,7 +70,8 @@ def test_backends_import_only_the_sim_layer(path):
 
 
 def test_importing_the_core_loads_no_engine():
-    code = ("import sys, lacectl, lacectl.cli, lacectl.search, lacectl.ais.training, lacectl.run.evaluation;"
+    code = ("import sys, lacectl, lacectl.cli, lacectl.search, lacectl.ais.training, lacectl.run.evaluation, "
+            "lacectl.conformance;"
             "print(sorted(m for m in sys.modules if m.split('.')[0] in %r))" % (ENGINES,))
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"

@@ -61,17 +61,32 @@ def test_laces_touching_the_shoe_with_the_anchors_locked_run():
 
 
 @pytest.mark.parametrize("settings, message", [
-    ({"solver": "x"}, "unknown setting 'solver'"),
-    ({"timestep": 0.02}, r"timestep = 0.02: must be in \(0, 0.01\]"),
+    ({"solver": "x"}, r"scene.backend.drake: 'solver' is unknown; known: \['discrete_contact_approximation', "),
+    ({"timestep": 0.02}, r"scene.backend.drake.timestep = 0.02: must be <= 0.01"),
     ({"timestep": 0.003}, "whole number of timesteps"),
-    ({"discrete_contact_approximation": "pgs"}, "discrete_contact_approximation = 'pgs'"),
-    ({"penetration_allowance": -1}, "penetration_allowance = -1: expected a positive number"),
-    ({"sap_near_rigid_threshold": -0.5}, "sap_near_rigid_threshold = -0.5: expected a non-negative number"),
-    ("fast", "expected a mapping"),
+    ({"discrete_contact_approximation": "pgs"}, "scene.backend.drake.discrete_contact_approximation = 'pgs': "
+                                                "expected one of 'sap', 'tamsi', 'similar', 'lagged'"),
+    ({"penetration_allowance": -1}, "scene.backend.drake.penetration_allowance = -1: must be > 0"),
+    ({"sap_near_rigid_threshold": -0.5}, "scene.backend.drake.sap_near_rigid_threshold = -0.5: must be >= 0"),
+    ({"stiction_tolerance": "low"}, "scene.backend.drake.stiction_tolerance = 'low': expected a number"),
+    ({"finger_kd": 0}, "scene.backend.drake.finger_kd = 0: must be > 0"),
+    ("fast", "scene.backend.drake = 'fast': expected a mapping"),
 ])
 def test_bad_engine_settings_are_named(settings, message):
     with pytest.raises(ConfigError, match=message):
         lacectl.make_system("drake", SceneConfig(backend={"drake": settings}))
+
+
+def test_the_settings_and_their_defaults_are_declared_in_one_dataclass():
+    """DrakeSettings holds every setting and its default (those of ENGINE_DEFAULTS before the dataclass); a null
+    timestep, or none given, is the scene's sim.timestep."""
+    import dataclasses
+    from lacectl_drake.system import DrakeSettings, engine_settings
+    assert dataclasses.asdict(DrakeSettings()) == {
+        "timestep": None, "discrete_contact_approximation": "lagged", "penetration_allowance": 0.001,
+        "stiction_tolerance": 0.001, "sap_near_rigid_threshold": 1.0, "finger_kp": 4000.0, "finger_kd": 5.0}
+    scene = SceneConfig.from_dict({"sim": {"timestep": 0.0005}, "backend": {"drake": {"finger_kd": 4}}})
+    assert engine_settings(scene) == DrakeSettings(timestep=0.0005, finger_kd=4)
 
 
 def test_an_explicit_pid_past_its_damping_limit_is_refused():

@@ -39,15 +39,37 @@ def test_adjacent_links_never_collide_but_others_do():
 
 
 @pytest.mark.parametrize("settings, message", [
-    ({"friction_model": "x"}, "unknown setting 'friction_model'"),
-    ({"timestep": 0.02}, r"timestep = 0.02: must be in \(0, 0.01\]"),
+    ({"friction_model": "x"}, r"scene.backend.mujoco: 'friction_model' is unknown; known: \['armature', 'condim', "),
+    ({"timestep": 0.02}, r"scene.backend.mujoco.timestep = 0.02: must be <= 0.01"),
+    ({"timestep": 0}, r"scene.backend.mujoco.timestep = 0: must be > 0"),
     ({"timestep": 0.003}, "whole number of timesteps"),
     ({"solref": [0.004, 1.0]}, "time constant must be >= 2 x timestep"),
-    ("fast", "expected a mapping"),
+    ({"solref": [0.02]}, r"scene.backend.mujoco.solref = \[0.02\]: expected 2 numbers, got 1"),
+    # refused by the one reader, naming key and value, where MuJoCo's XML parser or compiler took them before
+    ({"cone": "round"}, "scene.backend.mujoco.cone = 'round': expected one of 'pyramidal', 'elliptic'"),
+    ({"integrator": "euler"}, "scene.backend.mujoco.integrator = 'euler': expected one of 'Euler', 'RK4', "),
+    ({"condim": 2}, "scene.backend.mujoco.condim = 2: expected one of 1, 3, 4, 6"),
+    ({"impratio": -1.0}, r"scene.backend.mujoco.impratio = -1.0: must be > 0"),
+    ({"finger_kp": float("inf")}, "scene.backend.mujoco.finger_kp = inf: must be finite"),
+    ("fast", "scene.backend.mujoco = 'fast': expected a mapping"),
 ])
 def test_bad_engine_settings_are_named(settings, message):
     with pytest.raises(ConfigError, match=message):
         lacectl.make_system("mujoco", SceneConfig(backend={"mujoco": settings}))
+
+
+def test_the_settings_and_their_defaults_are_declared_in_one_dataclass():
+    """MuJoCoSettings holds every setting and its default (those of ENGINE_DEFAULTS before the dataclass); a
+    scene's section overrides some, a YAML list becomes the tuple field's value, and null is the scene's step."""
+    import dataclasses
+    from lacectl_mujoco.system import MuJoCoSettings, engine_settings
+    assert dataclasses.asdict(MuJoCoSettings()) == {
+        "timestep": 0.005, "integrator": "implicitfast", "cone": "pyramidal", "impratio": 1.0, "solver": "Newton",
+        "tolerance": 1e-8, "solref": (0.02, 1.0), "solimp": (0.9, 0.95, 0.001), "margin": 0.0, "condim": 3,
+        "armature": 1e-4, "finger_kp": 4000.0, "finger_kd": 5.0}
+    eng = engine_settings(SceneConfig(backend={"mujoco": {"solref": [0.05, 1.0], "timestep": None}}))
+    assert eng == MuJoCoSettings(solref=(0.05, 1.0), timestep=0.001)
+    assert engine_settings(SceneConfig(backend={"mujoco": None})) == MuJoCoSettings()
 
 
 def test_mujoco_warnings_are_reported_as_divergence():
@@ -86,7 +108,8 @@ def test_one_scene_file_serves_both_backends(tmp_path):
     scene.to_yaml(tmp_path / "scene.yaml")
     loaded = SceneConfig.from_yaml(tmp_path / "scene.yaml")
     with lacectl.make_system("mujoco", loaded) as s:
-        assert s.engine["solref"] == [0.05, 1.0] and s.model.geom_friction[s.model.geom_bodyid == s._lace_bodies[0][2]][0, 0] == 0.7
+        assert s.engine.solref == (0.05, 1.0)
+        assert s.model.geom_friction[s.model.geom_bodyid == s._lace_bodies[0][2]][0, 0] == 0.7
     with lacectl.make_system("pybullet", loaded) as s:
         assert s.client.getDynamicsInfo(s.laces[0], 1)[1] == 0.7      # lateral friction
 

@@ -11,7 +11,8 @@ from lacectl.sim.lace_geometry import joint_angles
     ("kd", 5000.0, 0.001, r"scene.controller.kd = 5000.0: .* kd \* sim.timestep / 1.1 kg = 4.55 must stay below 2"),
     # the original's rotational damping, and the default one at 2.5 ms
     ("kd_rot", 10.0, 0.001, r"scene.controller.kd_rot = 10.0: .* = 14.4 must stay below 2"),
-    ("kd_rot", 1.0, 0.0025, r"scene.controller.kd_rot = 1.0: .* = 3.61 must stay below 2; .* \(at most 0.00125 s, 4 steps a control update\)"),
+    ("kd_rot", 1.0, 0.0025, r"scene.controller.kd_rot = 1.0: .* = 3.61 must stay below 2; .* \(at most 0.00125 s, "
+                            r"4 steps a control update\)"),
 ])
 def test_explicit_damping_past_its_stability_limit_is_a_config_error(field, value, timestep, message):
     scene = SceneConfig()
@@ -35,6 +36,35 @@ def test_engine_extras_reach_bullet():
         params = s.client.getPhysicsEngineParameters()
         assert params["fixedTimeStep"] == scene.sim.timestep
         assert params["numSolverIterations"] == scene.sim.solver_iterations
+
+
+def test_the_settings_and_their_defaults_are_declared_in_one_dataclass():
+    """PyBulletSettings: Bullet's own default (None, not passed) for all but the 5 mm contact-breaking threshold;
+    a whole number given as 3.0 reaches Bullet as the int it takes."""
+    from lacectl_pybullet.system import PyBulletSettings
+    assert PyBulletSettings().parameters() == {"contactBreakingThreshold": 0.005}
+    scene = SceneConfig(backend={"pybullet": {"numNonContactInnerIterations": 3.0, "contactERP": 0.3}})
+    with lacectl.make_system("pybullet", scene) as s:
+        assert s.engine.parameters() == {"contactBreakingThreshold": 0.005, "contactERP": 0.3,
+                                         "numNonContactInnerIterations": 3}
+        assert s.client.getPhysicsEngineParameters()["numNonContactInnerIterations"] == 3
+        assert s.info.extras == s.engine.parameters()
+
+
+@pytest.mark.parametrize("settings, message", [
+    # the scene's own step and iterations, and sub-steps (the base class would not know of them): not settings
+    ({"numSubSteps": 2}, r"scene.backend.pybullet: 'numSubSteps' is unknown; known: \['allowedCcdPenetration', "),
+    ({"fixedTimeStep": 0.002}, "scene.backend.pybullet: 'fixedTimeStep' is unknown"),
+    ({"contactERP": 2}, "scene.backend.pybullet.contactERP = 2: must be <= 1.0"),
+    ({"enableConeFriction": 2}, "scene.backend.pybullet.enableConeFriction = 2: expected one of 0, 1"),
+    ({"numNonContactInnerIterations": 2.5}, "scene.backend.pybullet.numNonContactInnerIterations = 2.5: expected an "
+                                            "integer"),
+    ({"contactBreakingThreshold": 0}, "scene.backend.pybullet.contactBreakingThreshold = 0: must be > 0"),
+    ([1], r"scene.backend.pybullet = \[1\]: expected a mapping"),
+])
+def test_bad_engine_settings_are_refused_before_a_client_is_built(settings, message):
+    with pytest.raises(lacectl.ConfigError, match=message):
+        lacectl.make_system("pybullet", SceneConfig(backend={"pybullet": settings}))
 
 
 def test_a_lace_longer_than_a_bullet_multibody_is_a_config_error():
@@ -72,14 +102,14 @@ def test_joint_angles_from_link_frames_are_bullets_joint_positions_a_step_behind
 
 def test_the_divergence_screen_on_joint_positions_passes_only_sound_laces():
     with lacectl.make_system("pybullet") as s:
-        assert s._laces_clearly_sound() and s._divergence() == ""
+        assert s._laces_clearly_sound() and s.divergence() == ""
         s.client.resetJointState(s.laces[1], 6, 1.45, 5.0)    # 1.45 + 5 rad/s * 1 ms: 0.045 inside the 1.5 rad break
-        assert s._laces_clearly_sound() and s._divergence() == ""
+        assert s._laces_clearly_sound() and s.divergence() == ""
         s.client.resetJointState(s.laces[1], 6, 1.485, 10.0)  # within 0.01 of it: the full check decides, and passes
-        assert not s._laces_clearly_sound() and s._divergence() == ""
+        assert not s._laces_clearly_sound() and s.divergence() == ""
         s.client.resetJointState(s.laces[1], 6, 1.6)
         assert not s._laces_clearly_sound()
-        assert s._divergence() == "right lace broke its joint limit: a joint at 1.60 rad, limit 1.0 rad"
+        assert s.divergence() == "right lace broke its joint limit: a joint at 1.60 rad, limit 1.0 rad"
 
 
 def test_a_joint_far_past_its_limit_is_a_lace_defect():

@@ -29,7 +29,8 @@ def test_yaml_round_trip(tmp_path):
 @pytest.mark.parametrize("data, message", [
     ({"lace": {"radius": -0.01}}, "scene.lace.radius = -0.01: must be > 0"),
     ({"lace": {"link_lengths": [0.05, 0.0]}}, "scene.lace.link_lengths[1] = 0.0: must be > 0"),
-    ({"lace": {"link_lengths": [0.05, 0.019]}}, "scene.lace.link_lengths[1] = 0.019: must exceed the lace's diameter 0.02"),
+    ({"lace": {"link_lengths": [0.05, 0.019]}},
+     "scene.lace.link_lengths[1] = 0.019: must exceed the lace's diameter 0.02"),
     ({"lace": {"joint_limit": 4.0}}, "scene.lace.joint_limit = 4.0: must be <= 3.14"),
     ({"shoe": {"center": [0, 0]}}, "scene.shoe.center = [0, 0]: expected 3 numbers, got 2"),
     ({"sim": {"timestep": math.nan}}, "scene.sim.timestep = nan: must be finite"),
@@ -38,7 +39,9 @@ def test_yaml_round_trip(tmp_path):
     ({"controller": {"kp": "high"}}, "scene.controller.kp = 'high': expected a number"),
     ({"sim": {"timestep": [0.001]}}, "scene.sim.timestep = [0.001]: expected a number"),    # as written, not (0.001,)
     ({"controller": {"gravity_compensation": 1}}, "expected true or false"),
-    ({"lace": {"radiu": 0.01}}, "scene.lace: unknown field 'radiu'"),
+    ({"lace": {"radiu": 0.01}}, "scene.lace: 'radiu' is unknown; known: ['anchor_y', 'anchor_z', "),
+    ({"lace": 0.01}, "scene.lace = 0.01: expected a mapping"),
+    ({"shoe": {"center": "middle"}}, "scene.shoe.center = 'middle': expected a list of 3 numbers"),
     ({"laces": {}}, "scene: unknown section 'laces'"),
     ({"gripper": {"start_width": 0.2}}, "scene.gripper.start_width = 0.2: must be <= max_width"),
 ])
@@ -85,3 +88,53 @@ def test_a_lace_too_short_for_its_keypoints_names_the_fields(tmp_path):
         SceneConfig.from_yaml(path)
     assert (f"scene {path}: scene.lace.link_lengths: two laces of 0.210 m and the connector's 0.120 m "
             f"(2 x scene.lace.anchor_y) are 0.540 m, shorter than the 2.700 m the 55 keypoints span") in str(e.value)
+
+
+def test_one_reader_takes_any_settings_dataclass_with_range_metadata():
+    """read_fields (the scene's sections and every backend's engine settings): unknown keys and bad values are
+    refused naming the key and the value; a list is a tuple field's value; `float | None` takes None."""
+    from dataclasses import dataclass
+    from lacectl.sim.scene import backend_settings, choice, number, numbers, read_fields
+
+    @dataclass(frozen=True)
+    class Settings:
+        step: float | None = number(0.005, 0, 0.01, lo_open=True)
+        passes: int = number(1, 1, 10)
+        mode: str = choice("fast", ("fast", "exact"))
+        gains: tuple = numbers((1.0, 2.0), 2, 0, 100.0)
+
+    assert read_fields(Settings, {"gains": [3, 4], "step": None}, "x") == Settings(step=None, gains=(3, 4))
+    for data, message in [({"stepp": 0.001}, "x: 'stepp' is unknown; known: ['gains', 'mode', 'passes', 'step']"),
+                          ({"step": 0.02}, "x.step = 0.02: must be <= 0.01"),
+                          ({"passes": 1.5}, "x.passes = 1.5: expected an integer"),
+                          ({"mode": "slow"}, "x.mode = 'slow': expected one of 'fast', 'exact'"),
+                          ({"mode": 1}, "x.mode = 1: expected a string"),
+                          ({"gains": [1, 200]}, "x.gains[1] = 200: must be <= 100.0"),
+                          ({"gains": "high"}, "x.gains = 'high': expected a list of 2 numbers")]:
+        with pytest.raises(ConfigError) as e:
+            read_fields(Settings, data, "x")
+        assert str(e.value) == message
+    scene = SceneConfig(backend={"myengine": {"passes": 20}})
+    with pytest.raises(ConfigError, match=r"^scene.backend.myengine.passes = 20: must be <= 10$"):
+        backend_settings(scene, "myengine", Settings)
+    assert backend_settings(scene, "otherengine", Settings) == Settings()
+
+
+def _backend_settings_classes():
+    from lacectl_pybullet.system import PyBulletSettings
+    out = [PyBulletSettings]
+    for module, name in (("lacectl_mujoco.system", "MuJoCoSettings"), ("lacectl_drake.system", "DrakeSettings")):
+        try:
+            out.append(getattr(__import__(module, fromlist=[name]), name))
+        except ImportError:       # the engine's extra is not installed
+            pass
+    return out
+
+
+@pytest.mark.parametrize("settings", _backend_settings_classes(), ids=lambda c: c.__name__)
+def test_every_backend_setting_has_both_ends_or_its_choices(settings):
+    """As every scene field: no engine setting the reader accepts is unbounded (issue 31)."""
+    import dataclasses
+    for f in dataclasses.fields(settings):
+        meta = f.metadata
+        assert meta.get("choices") or (meta.get("lo") is not None and meta.get("hi") is not None), f.name

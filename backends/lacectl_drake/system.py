@@ -14,11 +14,13 @@ implicit PD control (kp 4000, kd 5, 40 N).
 
 The plant is built once; reset() (the control flow is ShoeSystem's) copies the
 built context back, which is exact. Engine settings live in the scene's
-`backend: {drake: {...}}` (docs/scene-model.md).
+`backend: {drake: {...}}` (docs/scene-model.md), read as DrakeSettings.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
+from dataclasses import dataclass
 from importlib.metadata import version
 
 import numpy as np
@@ -35,46 +37,39 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.sensors import CameraInfo
 
-from lacectl.errors import ConfigError
-from lacectl.sim.gripper_control import SpatialPID, check_explicit_damping, steps_per_update
+from lacectl.sim.gripper_control import SpatialPID, check_explicit_damping
 from lacectl.sim.lace_geometry import angles_towards, hanging_angles
-from lacectl.sim.scene import engine_settings_from
+from lacectl.sim.scene import MAX_GAIN, MAX_TIMESTEP, REACH, backend_settings, choice, number
 from lacectl.sim import palette
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo
 
 NAMES = ("left", "right")
 LACE_RGBA = tuple(palette.LACE[n] for n in NAMES)          # the one palette (lacectl/sim/palette.py)
 GRIPPER_RGBA = tuple(palette.GRIPPER[n] for n in NAMES)
-# Engine settings unless the scene's `backend: {drake: {...}}` overrides them (docs/scene-model.md).
-ENGINE_DEFAULTS = {
-    "timestep": None,            # s; None: the scene's sim.timestep (1 ms; 2.5 ms diverges in the lift)
-    "discrete_contact_approximation": "lagged",  # the SAP solver; "sap" glides (module docstring), "tamsi" is the thesis's era
-    "penetration_allowance": 0.001,             # m: sets the point-contact stiffness (the original's config)
-    "stiction_tolerance": 0.001,                # m/s (thesis Table 2.1)
-    "sap_near_rigid_threshold": 1.0,            # SAP's regularization of near-rigid contacts (Drake's default)
-    "finger_kp": 4000.0,         # N/m, the original's finger PD
-    "finger_kd": 5.0,
-}
 APPROXIMATIONS = ("sap", "tamsi", "similar", "lagged")
 
 
-def engine_settings(scene) -> dict:
-    out = engine_settings_from(scene, "drake", ENGINE_DEFAULTS)
-    if out["timestep"] is None:
-        out["timestep"] = scene.sim.timestep
-    for key in ("timestep", "penetration_allowance", "stiction_tolerance", "sap_near_rigid_threshold", "finger_kp",
-                "finger_kd"):
-        v = out[key]
-        zero_ok = key == "sap_near_rigid_threshold"
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0 or (v == 0 and not zero_ok):
-            raise ConfigError(f"scene.backend.drake.{key} = {v!r}: expected a {'non-negative' if zero_ok else 'positive'} number")
-    if out["timestep"] > 0.01:
-        raise ConfigError(f"scene.backend.drake.timestep = {out['timestep']!r}: must be in (0, 0.01] s")
-    if out["discrete_contact_approximation"] not in APPROXIMATIONS:
-        raise ConfigError(f"scene.backend.drake.discrete_contact_approximation = "
-                          f"{out['discrete_contact_approximation']!r}: expected one of {APPROXIMATIONS}")
-    steps_per_update(scene.controller, out["timestep"], "scene.backend.drake.timestep")
-    return out
+@dataclass(frozen=True)
+class DrakeSettings:
+    """Drake's engine settings, the scene's `backend: {drake: {...}}` (docs/scene-model.md); each one not given
+    keeps its default here."""
+    timestep: float | None = number(None, 0, MAX_TIMESTEP, lo_open=True,
+                                    doc="s; None: the scene's sim.timestep (1 ms; 2.5 ms diverges in the lift)")
+    discrete_contact_approximation: str = choice("lagged", APPROXIMATIONS, doc="the SAP solver; 'sap' glides "
+                                                 "(module docstring), 'tamsi' is the thesis's era")
+    penetration_allowance: float = number(0.001, 0, REACH, lo_open=True,
+                                          doc="m: sets the point-contact stiffness (the original's config)")
+    stiction_tolerance: float = number(0.001, 0, 1000.0, lo_open=True, doc="m/s (thesis Table 2.1)")
+    sap_near_rigid_threshold: float = number(1.0, 0, 1000.0, doc="SAP's regularization of near-rigid contacts "
+                                             "(Drake's default; 0 turns it off)")
+    finger_kp: float = number(4000.0, 0, MAX_GAIN, lo_open=True, doc="N/m, the original's finger PD")
+    finger_kd: float = number(5.0, 0, MAX_GAIN, lo_open=True, doc="N s/m")
+
+
+def engine_settings(scene) -> DrakeSettings:
+    """The scene's Drake settings (lacectl.sim.scene.backend_settings), the timestep resolved."""
+    eng = backend_settings(scene, "drake", DrakeSettings)
+    return eng if eng.timestep is not None else dataclasses.replace(eng, timestep=scene.sim.timestep)
 
 
 def _anchor_rotation(side) -> RotationMatrix:
@@ -93,14 +88,12 @@ def _box_inertia(mass, half, center) -> SpatialInertia:
 
 
 class DrakeShoeSystem(ShoeSystem):
-    """ShoeSystem on Drake. `scene.backend['drake']` may override ENGINE_DEFAULTS."""
+    """ShoeSystem on Drake. `scene.backend['drake']` may override DrakeSettings' defaults."""
     max_links_per_lace = None   # no engine limit; the scene's 128 bounds the work (Drake's step cost grows fastest)
 
     def __init__(self, scene):
-        super().__init__(scene)
         self.engine = engine_settings(scene)
-        self.dt = float(self.engine["timestep"])
-        self._per_update = self._steps_per_update("scene.backend.drake.timestep")
+        super().__init__(scene, self.engine.timestep, "scene.backend.drake.timestep")
         self._build()
         pc, bodies = self.plant_context, [self._grippers[0], *self._fingers[0]]
         mass = sum(b.CalcSpatialInertiaInBodyFrame(pc).get_mass() for b in bodies)
@@ -117,9 +110,9 @@ class DrakeShoeSystem(ShoeSystem):
         s, e = self.scene, self.engine
         builder = DiagramBuilder()
         config = MultibodyPlantConfig(
-            time_step=self.dt, discrete_contact_approximation=e["discrete_contact_approximation"],
-            penetration_allowance=e["penetration_allowance"], stiction_tolerance=e["stiction_tolerance"],
-            sap_near_rigid_threshold=e["sap_near_rigid_threshold"], contact_model="point")
+            time_step=self.dt, discrete_contact_approximation=e.discrete_contact_approximation,
+            penetration_allowance=e.penetration_allowance, stiction_tolerance=e.stiction_tolerance,
+            sap_near_rigid_threshold=e.sap_near_rigid_threshold, contact_model="point")
         plant, sg = AddMultibodyPlant(config, builder)
         plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, s.sim.gravity])
         self.plant, self.scene_graph = plant, sg
@@ -129,79 +122,14 @@ class DrakeShoeSystem(ShoeSystem):
         # Drake 1.51's contact filter indexes the world body's (invalid) tree and crashes on any contact with it
         shoe_body = plant.AddRigidBody("shoe", SpatialInertia.SolidBoxWithMass(1.0, 0.1, 0.1, 0.1))
         plant.WeldFrames(world.body_frame(), shoe_body.body_frame())
-
-        def geometry(body, X, shape, name, friction, rgba):
-            """A shape that collides and is seen; its collision geometry's id."""
-            plant.RegisterVisualGeometry(body, X, shape, name, np.array(rgba, dtype=float))
-            return plant.RegisterCollisionGeometry(body, X, shape, name, CoulombFriction(friction, friction))
-
-        static = [geometry(shoe_body, RigidTransform(RotationMatrix.MakeYRotation(math.pi / 2), list(sh.center)),
-                           Cylinder(sh.radius, sh.length), "shoe", sh.friction, palette.SHOE),
-                  geometry(shoe_body, RigidTransform(RotationMatrix.MakeXRotation(math.pi / 2), [0, 0, la.anchor_z]),
-                           Cylinder(co.radius, 2 * la.anchor_y), "connector", co.friction, palette.CONNECTOR)]
-        L, r = la.link_lengths, la.radius
-        limit = la.joint_limit if la.joint_limit < math.pi else math.inf
-        self._lace_bodies, self._lace_joints, self._anchor_joints, self._lace_geoms = [], [], [], []
-        for name, rgba in zip(NAMES, LACE_RGBA):
-            inst = plant.AddModelInstance(f"{name}_lace")
-            bodies, joints, geoms = [], [], []
-            for i, length in enumerate(L):
-                inertia = SpatialInertia.SolidCapsuleWithMass(la.link_mass, r, length, [0, 0, 1]).Shift(
-                    [0, 0, -0.5 * length])
-                body = plant.AddRigidBody(f"{name}_lace{i}", inst, inertia)
-                geoms.append(geometry(body, RigidTransform([0, 0, 0.5 * length]), Capsule(r, length),
-                                      f"{name}_lace{i}", la.friction, rgba))
-                if i == 0:
-                    self._anchor_joints.append(plant.AddJoint(QuaternionFloatingJoint(
-                        f"{name}_anchor", world.body_frame(), body.body_frame())))
-                else:
-                    # the first revolute about the parent's x, through a massless body, then about its y
-                    mid = plant.AddRigidBody(f"{name}_lace{i}_x", inst, SpatialInertia.Zero())
-                    at = plant.AddFrame(_offset_frame(f"{name}_lace{i - 1}_end", bodies[-1], [0, 0, L[i - 1]]))
-                    for axis, parent, child in (("x", at, mid.body_frame()), ("y", mid.body_frame(), body.body_frame())):
-                        j = plant.AddJoint(RevoluteJoint(f"{name}_lace{i}_{axis}", parent, child,
-                                                         [1.0, 0, 0] if axis == "x" else [0, 1.0, 0],
-                                                         la.joint_damping))
-                        j.set_position_limits([-limit], [limit])
-                        joints.append(j)
-                bodies.append(body)
-            self._lace_bodies.append(bodies)
-            self._lace_joints.append(joints)
-            self._lace_geoms.append(geoms)
-        self._grippers, self._fingers, self._finger_joints, self._gripper_geoms = [], [], [], []
-        bx, by, bz = (0.5 * v for v in g.body_size)
-        fx, fy, fz = (0.5 * v for v in g.finger_size)
-        kx, ky, kz = (0.5 * v for v in g.block_size)
-        vf, vb = fx * fy * fz, kx * ky * kz
-        self._instances = []
-        for name, rgba in zip(NAMES, GRIPPER_RGBA):
-            inst = plant.AddModelInstance(f"{name}_gripper")
-            self._instances.append(inst)
-            body = plant.AddRigidBody(f"{name}_gripper", inst, _box_inertia(g.body_mass, (bx, by, bz), (0, 0, 0)))
-            geoms = [geometry(body, RigidTransform(), Box(2 * bx, 2 * by, 2 * bz), f"{name}_gripper", g.friction, rgba)]
-            plant.AddJoint(QuaternionFloatingJoint(f"{name}_gripper", world.body_frame(), body.body_frame()))
-            fingers, fjoints = [], []
-            for k, sign in enumerate((-1.0, 1.0)):
-                centres = ([sign * fx, by + fy, 0.0], [sign * (kx - g.block_inset), by + 2 * fy - ky, 0.0])
-                halves = ((fx, fy, fz), (kx, ky, kz))
-                masses = (g.finger_mass * vf / (vf + vb), g.finger_mass * vb / (vf + vb))
-                inertia = _box_inertia(masses[0], halves[0], centres[0])
-                inertia += _box_inertia(masses[1], halves[1], centres[1])
-                finger = plant.AddRigidBody(f"{name}_finger{k}", inst, inertia)
-                for part, (c, h) in enumerate(zip(centres, halves)):
-                    geoms.append(geometry(finger, RigidTransform(c), Box(*(2 * v for v in h)),
-                                          f"{name}_finger{k}_{part}", g.friction, palette.FINGER))
-                j = plant.AddJoint(PrismaticJoint(f"{name}_finger{k}", body.body_frame(), finger.body_frame(),
-                                                  [sign, 0.0, 0.0]))
-                j.set_position_limits([0.0], [0.5 * g.max_width])
-                act = plant.AddJointActuator(f"{name}_finger{k}", j, s.controller.finger_force_limit)
-                act.set_controller_gains(PdControllerGains(p=e["finger_kp"], d=e["finger_kd"]))
-                fingers.append(finger)
-                fjoints.append(j)
-            self._grippers.append(body)
-            self._fingers.append(fingers)
-            self._finger_joints.append(fjoints)
-            self._gripper_geoms.append(geoms)
+        static = [_geometry(plant, shoe_body, RigidTransform(RotationMatrix.MakeYRotation(math.pi / 2),
+                                                             list(sh.center)),
+                            Cylinder(sh.radius, sh.length), "shoe", sh.friction, palette.SHOE),
+                  _geometry(plant, shoe_body, RigidTransform(RotationMatrix.MakeXRotation(math.pi / 2),
+                                                             [0, 0, la.anchor_z]),
+                            Cylinder(co.radius, 2 * la.anchor_y), "connector", co.friction, palette.CONNECTOR)]
+        self._add_laces(plant, world)
+        self._add_grippers(plant, world)
         plant.Finalize()
         # neighbouring lace links do not collide (they are two joints apart), nor the static parts with the
         # anchors (locked, so static too), nor a gripper's fingers with each other
@@ -245,40 +173,115 @@ class DrakeShoeSystem(ShoeSystem):
         self._lace_q_index = [np.array([j.position_start() for j in js]) for js in self._lace_joints]
         self._lace_v_index = [np.array([j.velocity_start() for j in js]) for js in self._lace_joints]
         self._grip_v_index = [plant.GetJointByName(f"{n}_gripper").velocity_start() + 3 for n in NAMES]
-        self._rate_limit = s.sim.max_speed / min(L)      # rad/s: a joint this fast moves a link faster than max_speed
+        self._rate_limit = s.sim.max_speed / min(la.link_lengths)   # rad/s: a joint this fast moves a link past it
+
+    def _add_laces(self, plant, world):
+        """Per lace a chain of capsules, its anchor on a floating joint (locked once built)."""
+        la = self.scene.lace
+        L, r = la.link_lengths, la.radius
+        limit = la.joint_limit if la.joint_limit < math.pi else math.inf
+        self._lace_bodies, self._lace_joints, self._anchor_joints, self._lace_geoms = [], [], [], []
+        for name, rgba in zip(NAMES, LACE_RGBA):
+            inst = plant.AddModelInstance(f"{name}_lace")
+            bodies, joints, geoms = [], [], []
+            for i, length in enumerate(L):
+                inertia = SpatialInertia.SolidCapsuleWithMass(la.link_mass, r, length, [0, 0, 1]).Shift(
+                    [0, 0, -0.5 * length])
+                body = plant.AddRigidBody(f"{name}_lace{i}", inst, inertia)
+                geoms.append(_geometry(plant, body, RigidTransform([0, 0, 0.5 * length]), Capsule(r, length),
+                                       f"{name}_lace{i}", la.friction, rgba))
+                if i == 0:
+                    self._anchor_joints.append(plant.AddJoint(QuaternionFloatingJoint(
+                        f"{name}_anchor", world.body_frame(), body.body_frame())))
+                else:
+                    # the first revolute about the parent's x, through a massless body, then about its y
+                    mid = plant.AddRigidBody(f"{name}_lace{i}_x", inst, SpatialInertia.Zero())
+                    at = plant.AddFrame(_offset_frame(f"{name}_lace{i - 1}_end", bodies[-1], [0, 0, L[i - 1]]))
+                    for axis, parent, child in (("x", at, mid.body_frame()),
+                                                ("y", mid.body_frame(), body.body_frame())):
+                        j = plant.AddJoint(RevoluteJoint(f"{name}_lace{i}_{axis}", parent, child,
+                                                         [1.0, 0, 0] if axis == "x" else [0, 1.0, 0],
+                                                         la.joint_damping))
+                        j.set_position_limits([-limit], [limit])
+                        joints.append(j)
+                bodies.append(body)
+            self._lace_bodies.append(bodies)
+            self._lace_joints.append(joints)
+            self._lace_geoms.append(geoms)
+
+    def _add_grippers(self, plant, world):
+        """Per gripper a floating body and two fingers on prismatic joints under SAP's implicit PD."""
+        g, e = self.scene.gripper, self.engine
+        self._grippers, self._fingers, self._finger_joints, self._gripper_geoms = [], [], [], []
+        bx, by, bz = (0.5 * v for v in g.body_size)
+        fx, fy, fz = (0.5 * v for v in g.finger_size)
+        kx, ky, kz = (0.5 * v for v in g.block_size)
+        vf, vb = fx * fy * fz, kx * ky * kz
+        self._instances = []
+        for name, rgba in zip(NAMES, GRIPPER_RGBA):
+            inst = plant.AddModelInstance(f"{name}_gripper")
+            self._instances.append(inst)
+            body = plant.AddRigidBody(f"{name}_gripper", inst, _box_inertia(g.body_mass, (bx, by, bz), (0, 0, 0)))
+            geoms = [_geometry(plant, body, RigidTransform(), Box(2 * bx, 2 * by, 2 * bz), f"{name}_gripper",
+                               g.friction, rgba)]
+            plant.AddJoint(QuaternionFloatingJoint(f"{name}_gripper", world.body_frame(), body.body_frame()))
+            fingers, fjoints = [], []
+            for k, sign in enumerate((-1.0, 1.0)):
+                centres = ([sign * fx, by + fy, 0.0], [sign * (kx - g.block_inset), by + 2 * fy - ky, 0.0])
+                halves = ((fx, fy, fz), (kx, ky, kz))
+                masses = (g.finger_mass * vf / (vf + vb), g.finger_mass * vb / (vf + vb))
+                inertia = _box_inertia(masses[0], halves[0], centres[0])
+                inertia += _box_inertia(masses[1], halves[1], centres[1])
+                finger = plant.AddRigidBody(f"{name}_finger{k}", inst, inertia)
+                for part, (c, h) in enumerate(zip(centres, halves)):
+                    geoms.append(_geometry(plant, finger, RigidTransform(c), Box(*(2 * v for v in h)),
+                                           f"{name}_finger{k}_{part}", g.friction, palette.FINGER))
+                j = plant.AddJoint(PrismaticJoint(f"{name}_finger{k}", body.body_frame(), finger.body_frame(),
+                                                  [sign, 0.0, 0.0]))
+                j.set_position_limits([0.0], [0.5 * g.max_width])
+                act = plant.AddJointActuator(f"{name}_finger{k}", j, self.scene.controller.finger_force_limit)
+                act.set_controller_gains(PdControllerGains(p=e.finger_kp, d=e.finger_kd))
+                fingers.append(finger)
+                fjoints.append(j)
+            self._grippers.append(body)
+            self._fingers.append(fingers)
+            self._finger_joints.append(fjoints)
+            self._gripper_geoms.append(geoms)
 
     # --- ShoeSystem ----------------------------------------------------------------
     @property
     def info(self) -> SystemInfo:
-        return SystemInfo("drake", version("drake"), self.dt,
-                          extras={k: v for k, v in self.engine.items() if k != "timestep"})
+        extras = dataclasses.asdict(self.engine)
+        del extras["timestep"]
+        return SystemInfo("drake", version("drake"), self.dt, extras=extras)
 
     # --- engine hooks --------------------------------------------------------------
-    def _restore_world(self):
+    def restore_world(self):
         self.context.SetTimeStateAndParametersFrom(self._built)
         self._failure = ""
 
-    def _place_lace(self, arm, offsets, rest):
+    def place_lace(self, arm, offsets, rest):
         la, side, pc = self.scene.lace, SIDES[arm], self.plant_context
         R = RotationMatrix(RollPitchYaw(*[float(v) for v in offsets[3:]])).multiply(_anchor_rotation(side))
         p = np.array([0.0, side * la.anchor_y, la.anchor_z]) + offsets[:3]
         self.plant.SetFreeBodyPose(pc, self._lace_bodies[arm][0], RigidTransform(R, p))
         Rm = R.matrix()
-        q = hanging_angles(Rm, len(la.link_lengths)) if rest is None else angles_towards(Rm, rest.directions, rest.bounds)
+        q = (hanging_angles(Rm, len(la.link_lengths)) if rest is None
+             else angles_towards(Rm, rest.directions, rest.bounds))
         for j, a in zip(self._lace_joints[arm], q):
             j.set_angle(pc, float(a))
             j.set_angular_rate(pc, 0.0)
 
-    def _lace_q(self, arm):
+    def lace_joint_positions(self, arm):
         return self.plant.GetPositions(self.plant_context)[self._lace_q_index[arm]]
 
-    def _scale_lace_velocities(self, factor):
+    def scale_lace_velocities(self, factor):
         v = self.plant.GetVelocities(self.plant_context)
         for idx in self._lace_v_index:
             v[idx] *= factor
         self.plant.SetVelocities(self.plant_context, v)
 
-    def _place_grippers(self):
+    def place_grippers(self):
         g, pc = self.scene.gripper, self.plant_context
         for arm, pos in enumerate((g.left_position, g.right_position)):
             self.plant.SetFreeBodyPose(pc, self._grippers[arm], RigidTransform(self._grip_R[arm], list(pos)))
@@ -286,11 +289,11 @@ class DrakeShoeSystem(ShoeSystem):
                 j.set_translation(pc, 0.5 * g.start_width)
                 j.set_translation_rate(pc, 0.0)
             self._pids[arm].reset()
-        self._apply_setpoints()
+        self.apply_setpoints()
         self._apply_pid()
         self.simulator.Initialize()
 
-    def _apply_setpoints(self):
+    def apply_setpoints(self):
         for port, sp in zip(self._desired_ports, self.setpoints):
             half = 0.5 * sp.current[3]
             port.FixValue(self.plant_context, np.array([half, half, 0.0, 0.0]))
@@ -312,7 +315,7 @@ class DrakeShoeSystem(ShoeSystem):
             forces.append(f)
         self._force_port.FixValue(pc, forces)
 
-    def _advance(self, steps):
+    def advance(self, steps):
         """The PID's forces every physics step; a solver that fails is remembered as divergence, and the
         physics stops there."""
         for _ in range(steps):
@@ -326,11 +329,11 @@ class DrakeShoeSystem(ShoeSystem):
                 return
             self._time += self.dt
 
-    def _gripper_speeds_squared(self):
+    def gripper_speeds_squared(self):
         v = self.plant.GetVelocities(self.plant_context)
         return [float(v[i:i + 3] @ v[i:i + 3]) for i in self._grip_v_index]
 
-    def _watch(self, interval):
+    def divergence_screen(self, interval):
         """Every update, cheaply: a finite state, gripper speeds and lace joint rates within bounds."""
         if self._failure:
             return self._failure
@@ -338,7 +341,7 @@ class DrakeShoeSystem(ShoeSystem):
         if not np.all(np.isfinite(v)):
             return "state is not finite"
         vmax2 = self.scene.sim.max_speed ** 2
-        for name, s2 in zip(NAMES, self._gripper_speeds_squared()):
+        for name, s2 in zip(NAMES, self.gripper_speeds_squared()):
             if s2 > vmax2:
                 return f"{name} gripper diverged: speed {math.sqrt(s2):.3g} m/s"
         for name, idx in zip(NAMES, self._lace_v_index):
@@ -347,9 +350,9 @@ class DrakeShoeSystem(ShoeSystem):
                 return f"{name} lace diverged: a joint turning at {rate:.3g} rad/s"
         return ""
 
-    def _divergence(self) -> str:
+    def divergence(self) -> str:
         """The solver's failure, a finite state, every body slower than sim.max_speed, links joined."""
-        reason = self._watch(0.0)
+        reason = self.divergence_screen(0.0)
         if reason:
             return reason
         vmax = self.scene.sim.max_speed
@@ -420,7 +423,7 @@ class DrakeShoeSystem(ShoeSystem):
         for sp, pid, (sp_state, integral) in zip(self.setpoints, self._pids, ctrl):
             sp.set_state(sp_state)
             pid.integral = list(integral)
-        self._apply_setpoints()
+        self.apply_setpoints()
         self.simulator.Initialize()
 
     def render(self, width=640, height=480, camera=None) -> np.ndarray:
@@ -447,6 +450,12 @@ class DrakeShoeSystem(ShoeSystem):
 
 def _offset_frame(name, body, p):
     return FixedOffsetFrame(name, body.body_frame(), RigidTransform(list(p)))
+
+
+def _geometry(plant, body, X, shape, name, friction, rgba):
+    """A shape on `body` that collides and is seen; its collision geometry's id."""
+    plant.RegisterVisualGeometry(body, X, shape, name, np.array(rgba, dtype=float))
+    return plant.RegisterCollisionGeometry(body, X, shape, name, CoulombFriction(friction, friction))
 
 
 def _xyzw(R: RotationMatrix):

@@ -10,13 +10,16 @@ small integral term and the setpoint generator run in Python every
 `controller.update_period`, so the physics runs `nstep` steps at a time in C.
 
 The model is compiled once; reset() (the control flow is ShoeSystem's) restores
-it with mj_resetData, which is exact, and never rebuilds. Engine settings live in the scene's `backend: {mujoco: {...}}`.
+it with mj_resetData, which is exact, and never rebuilds. Engine settings live in the scene's
+`backend: {mujoco: {...}}`, read as MuJoCoSettings.
 """
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import math
 import os
+from dataclasses import dataclass
 
 os.environ.setdefault("MUJOCO_GL", "egl")   # offscreen rendering without a display
 
@@ -24,58 +27,52 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from lacectl.errors import ConfigError  # noqa: E402
-from lacectl.sim.scene import engine_settings_from  # noqa: E402
-from lacectl.sim.gripper_control import steps_per_update  # noqa: E402
+from lacectl.sim.scene import (MAX_GAIN, MAX_MASS, MAX_TIMESTEP, REACH, backend_settings, choice,  # noqa: E402
+                               number, numbers)
 from lacectl.sim.lace_geometry import angles_towards, hanging_angles  # noqa: E402
 from lacectl.sim import palette  # noqa: E402
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo  # noqa: E402
 NAMES = ("left", "right")
-# Engine settings unless the scene's `backend: {mujoco: {...}}` overrides them (docs/scene-model.md).
-ENGINE_DEFAULTS = {
-    "timestep": 0.005,           # s; None: the scene's sim.timestep (PyBullet's 1 ms)
-    "integrator": "implicitfast",
-    "cone": "pyramidal",
-    "impratio": 1.0,             # friction-to-normal impedance ratio (elliptic cones): higher slips less
-    "solver": "Newton",
-    "tolerance": 1e-8,
-    "solref": [0.02, 1.0],       # contact time constant [s] and damping ratio (MuJoCo's default)
-    "solimp": [0.9, 0.95, 0.001],
-    "margin": 0.0,
-    "condim": 3,
-    "armature": 1e-4,            # kg m^2 on each lace hinge
-    "finger_kp": 4000.0,         # N/m, the original's finger PD
-    "finger_kd": 5.0,
-}
+
+
+@dataclass(frozen=True)
+class MuJoCoSettings:
+    """MuJoCo's engine settings, the scene's `backend: {mujoco: {...}}` (docs/scene-model.md); each one not given
+    keeps its default here."""
+    timestep: float | None = number(0.005, 0, MAX_TIMESTEP, lo_open=True,
+                                    doc="s; None: the scene's sim.timestep (PyBullet's 1 ms)")
+    integrator: str = choice("implicitfast", ("Euler", "RK4", "implicit", "implicitfast"))
+    cone: str = choice("pyramidal", ("pyramidal", "elliptic"))
+    impratio: float = number(1.0, 0, 1000.0, lo_open=True,
+                             doc="friction-to-normal impedance ratio (elliptic cones): higher slips less")
+    solver: str = choice("Newton", ("PGS", "CG", "Newton"))
+    tolerance: float = number(1e-8, 0, 1.0, doc="the solver stops once its cost improves less (0: never early)")
+    solref: tuple = numbers((0.02, 1.0), 2, 0, 10.0, lo_open=True,
+                            doc="contact time constant [s], at least 2 x timestep, and damping ratio (MuJoCo's)")
+    solimp: tuple = numbers((0.9, 0.95, 0.001), 3, 0, 1.0, doc="dmin, dmax, width [m]")
+    margin: float = number(0.0, 0, REACH, doc="m")
+    condim: int = choice(3, (1, 3, 4, 6), doc="contact dimensions: frictionless, sliding, + torsional, + rolling")
+    armature: float = number(1e-4, 0, MAX_MASS, doc="kg m^2 on each lace hinge")
+    finger_kp: float = number(4000.0, 0, MAX_GAIN, doc="N/m, the original's finger PD")
+    finger_kd: float = number(5.0, 0, MAX_GAIN, doc="N s/m")
+
+
 WARNINGS = {mujoco.mjtWarning.mjWARN_BADQACC: "bad acceleration (unstable)",
             mujoco.mjtWarning.mjWARN_BADQPOS: "bad position", mujoco.mjtWarning.mjWARN_BADQVEL: "bad velocity",
             mujoco.mjtWarning.mjWARN_CONTACTFULL: "contact buffer full",
             mujoco.mjtWarning.mjWARN_CNSTRFULL: "constraint buffer full"}
 
 
-def engine_settings(scene) -> dict:
-    out = engine_settings_from(scene, "mujoco", ENGINE_DEFAULTS)
-    for key in scene.backend.get("mujoco") or {}:      # each setting given has its default's type (and length)
-        value, default, number = out[key], ENGINE_DEFAULTS[key], (int, float)
-        if isinstance(default, list):
-            ok = (isinstance(value, (list, tuple)) and len(value) == len(default)
-                  and all(isinstance(v, number) and not isinstance(v, bool) for v in value))
-        elif isinstance(default, str):
-            ok = isinstance(value, str)
-        else:
-            ok = (value is None and key == "timestep") or (isinstance(value, number) and not isinstance(value, bool))
-        if not ok:
-            raise ConfigError(f"scene.backend.mujoco.{key} = {value!r}: expected "
-                              f"{'a list of ' + str(len(default)) + ' numbers' if isinstance(default, list) else type(default).__name__}"
-                              f", like the default {default!r}")
-    if out["timestep"] is None:
-        out["timestep"] = scene.sim.timestep
-    if not (isinstance(out["timestep"], (int, float)) and 0 < out["timestep"] <= 0.01):
-        raise ConfigError(f"scene.backend.mujoco.timestep = {out['timestep']!r}: must be in (0, 0.01] s")
-    steps_per_update(scene.controller, out["timestep"], "scene.backend.mujoco.timestep")
-    if out["solref"][0] < 2 * out["timestep"]:
-        raise ConfigError(f"scene.backend.mujoco.solref = {list(out['solref'])!r}: the time constant must be "
-                          f">= 2 x timestep = {2 * out['timestep']}")
-    return out
+def engine_settings(scene) -> MuJoCoSettings:
+    """The scene's MuJoCo settings (lacectl.sim.scene.backend_settings), the timestep resolved; a ConfigError for a
+    contact time constant under two timesteps (where MuJoCo would quietly raise it to that)."""
+    eng = backend_settings(scene, "mujoco", MuJoCoSettings)
+    if eng.timestep is None:
+        eng = dataclasses.replace(eng, timestep=scene.sim.timestep)
+    if eng.solref[0] < 2 * eng.timestep:
+        raise ConfigError(f"scene.backend.mujoco.solref = {list(eng.solref)!r}: the time constant must be "
+                          f">= 2 x timestep = {2 * eng.timestep}")
+    return eng
 
 
 def _rpy_matrix(rpy):
@@ -103,7 +100,7 @@ def _anchor_rotation(side) -> np.ndarray:
     return np.array([[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]])
 
 
-def scene_xml(scene, eng: dict) -> str:
+def scene_xml(scene, eng: MuJoCoSettings) -> str:
     """The MJCF model of `scene`. Static geoms (shoe, connector, anchors) collide only with moving ones."""
     sh, la, co, g, c = scene.shoe, scene.lace, scene.connector, scene.gripper, scene.controller
     static = 'contype="2" conaffinity="0"'
@@ -139,11 +136,15 @@ def scene_xml(scene, eng: dict) -> str:
         for k, sign in enumerate((-1.0, 1.0)):
             fingers += (
                 f'<body name="{name}_finger{k}" quat="{q}" gravcomp="{gc}">'
-                f'<joint name="{name}_finger{k}" type="slide" axis="{sign:g} 0 0" range="0 {0.5 * g.max_width:.10g}"/>'
+                f'<joint name="{name}_finger{k}" type="slide" axis="{sign:g} 0 0" '
+                f'range="0 {0.5 * g.max_width:.10g}"/>'
                 f'<geom type="box" size="{_v([fx, fy, fz])}" pos="{_v([sign * fx, by + fy, 0])}" '
-                f'mass="{g.finger_mass * vf / (vf + vb):.10g}" rgba="{_v(palette.FINGER)}" friction="{g.friction:.10g} 0.005 0.0001" {moving}/>'
-                f'<geom type="box" size="{_v([kx, ky, kz])}" pos="{_v([sign * (kx - g.block_inset), by + 2 * fy - ky, 0])}" '
-                f'mass="{g.finger_mass * vb / (vf + vb):.10g}" rgba="{_v(palette.FINGER)}" friction="{g.friction:.10g} 0.005 0.0001" {moving}/>'
+                f'mass="{g.finger_mass * vf / (vf + vb):.10g}" rgba="{_v(palette.FINGER)}" '
+                f'friction="{g.friction:.10g} 0.005 0.0001" {moving}/>'
+                f'<geom type="box" size="{_v([kx, ky, kz])}" '
+                f'pos="{_v([sign * (kx - g.block_inset), by + 2 * fy - ky, 0])}" '
+                f'mass="{g.finger_mass * vb / (vf + vb):.10g}" rgba="{_v(palette.FINGER)}" '
+                f'friction="{g.friction:.10g} 0.005 0.0001" {moving}/>'
                 f'</body>')
         joints = "".join(f'<joint name="{name}_{kind}{ax}" type="{"slide" if kind == "p" else "hinge"}" '
                          f'axis="{_v(np.eye(3)[i])}" limited="false"/>'
@@ -165,27 +166,29 @@ def scene_xml(scene, eng: dict) -> str:
         for ax in "xyz":
             actuators += servo(f"{name}_r{ax}", c.kp_rot, c.kd_rot, c.torque_limit)
         for k in (0, 1):
-            actuators += servo(f"{name}_finger{k}", eng["finger_kp"], eng["finger_kd"], c.finger_force_limit)
+            actuators += servo(f"{name}_finger{k}", eng.finger_kp, eng.finger_kd, c.finger_force_limit)
     gpos = (g.left_position, g.right_position)
     grpy = (g.left_rpy, g.right_rpy)
+    solver = f'solver="{eng.solver}" iterations="{scene.sim.solver_iterations}"'
+    connector = f'friction="{co.friction:.10g} 0.005 0.0001" rgba="{_v(palette.CONNECTOR)}" {static}'
     return f"""<mujoco model="lacectl-shoe">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="{eng['timestep']:.10g}" gravity="0 0 {scene.sim.gravity:.10g}" integrator="{eng['integrator']}"
-          cone="{eng['cone']}" impratio="{eng['impratio']:.10g}" solver="{eng['solver']}" iterations="{scene.sim.solver_iterations}"
-          tolerance="{eng['tolerance']:.10g}"/>
+  <option timestep="{eng.timestep:.10g}" gravity="0 0 {scene.sim.gravity:.10g}" integrator="{eng.integrator}"
+          cone="{eng.cone}" impratio="{eng.impratio:.10g}" {solver}
+          tolerance="{eng.tolerance:.10g}"/>
   <size memory="64M"/>
   <asset><texture type="skybox" builtin="flat" rgb1="1 1 1" rgb2="1 1 1" width="8" height="8"/></asset>
   <visual><global offwidth="1280" offheight="960"/><headlight ambient="0.4 0.4 0.4" diffuse="0.6 0.6 0.6"/></visual>
   <default>
-    <geom condim="{int(eng['condim'])}" solref="{_v(eng['solref'])}" solimp="{_v(eng['solimp'])}" margin="{eng['margin']:.10g}"/>
-    <joint damping="{la.joint_damping:.10g}" armature="{eng['armature']:.10g}"/>
+    <geom condim="{int(eng.condim)}" solref="{_v(eng.solref)}" solimp="{_v(eng.solimp)}" margin="{eng.margin:.10g}"/>
+    <joint damping="{la.joint_damping:.10g}" armature="{eng.armature:.10g}"/>
   </default>
   <worldbody>
     <light pos="1 0.5 2" dir="-0.4 -0.2 -1" directional="true"/>
     <geom name="shoe" type="cylinder" size="{sh.radius:.10g} {0.5 * sh.length:.10g}" pos="{_v(sh.center)}"
           euler="0 {math.pi / 2:.10g} 0" friction="{sh.friction:.10g} 0.005 0.0001" rgba="{_v(palette.SHOE)}" {static}/>
     <geom name="connector" type="cylinder" size="{co.radius:.10g} {la.anchor_y:.10g}" pos="0 0 {la.anchor_z:.10g}"
-          euler="{math.pi / 2:.10g} 0 0" friction="{co.friction:.10g} 0.005 0.0001" rgba="{_v(palette.CONNECTOR)}" {static}/>
+          euler="{math.pi / 2:.10g} 0 0" {connector}/>
     {''.join(lace(s, n, _v(palette.LACE[n])) for s, n in zip(SIDES, NAMES))}
     {''.join(gripper(n, p, q, _v(palette.GRIPPER[n])) for n, p, q in zip(NAMES, gpos, grpy))}
   </worldbody>
@@ -209,17 +212,15 @@ def _offscreen_renderer(model, width, height):
 
 
 class MuJoCoShoeSystem(ShoeSystem):
-    """ShoeSystem on MuJoCo. `scene.backend['mujoco']` may override ENGINE_DEFAULTS."""
+    """ShoeSystem on MuJoCo. `scene.backend['mujoco']` may override MuJoCoSettings' defaults."""
     # MuJoCo's XML parser nests elements at most 500 deep: <mujoco>, <worldbody>, the lace's bodies one inside the
     # next, and the last body's joints and geom (measured: 496 links parse, 497 do not); beyond the scene's own 128
     max_links_per_lace = 496
     max_links_why = "MuJoCo's XML parser nests the lace's bodies at most 496 deep"
 
     def __init__(self, scene):
-        super().__init__(scene)
         self.engine = engine_settings(scene)
-        self.dt = float(self.engine["timestep"])
-        self._per_update = self._steps_per_update("scene.backend.mujoco.timestep")
+        super().__init__(scene, self.engine.timestep, "scene.backend.mujoco.timestep")
         self.model = mujoco.MjModel.from_xml_string(scene_xml(scene, self.engine))
         # a bad acceleration leaves the state as it is (reported as divergence), not silently reset
         self.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
@@ -279,14 +280,15 @@ class MuJoCoShoeSystem(ShoeSystem):
     # --- ShoeSystem ----------------------------------------------------------------
     @property
     def info(self) -> SystemInfo:
-        return SystemInfo("mujoco", mujoco.__version__, self.dt,
-                          extras={k: v for k, v in self.engine.items() if k != "timestep"})
+        extras = dataclasses.asdict(self.engine)
+        del extras["timestep"]
+        return SystemInfo("mujoco", mujoco.__version__, self.dt, extras=extras)
 
     # --- engine hooks --------------------------------------------------------------
-    def _restore_world(self):
+    def restore_world(self):
         mujoco.mj_resetData(self.model, self.data)
 
-    def _place_lace(self, arm, offsets, rest):
+    def place_lace(self, arm, offsets, rest):
         d, la, side = self.data, self.scene.lace, SIDES[arm]
         R = _rpy_matrix(offsets[3:]) @ _anchor_rotation(side)
         d.mocap_pos[self._mocap[arm]] = np.array([0.0, side * la.anchor_y, la.anchor_z]) + offsets[:3]
@@ -294,18 +296,18 @@ class MuJoCoShoeSystem(ShoeSystem):
         d.qpos[self._lace_qpos[arm]] = (hanging_angles(R, len(la.link_lengths)) if rest is None
                                         else angles_towards(R, rest.directions, rest.bounds))
 
-    def _lace_q(self, arm):
+    def lace_joint_positions(self, arm):
         return self.data.qpos[self._lace_qpos[arm]].copy()
 
     def joint_excess(self):
         limit = self.scene.lace.joint_limit       # one gather of both laces' joints: it runs every update
         return 0.0 if limit >= math.pi else max(0.0, float(np.abs(self.data.qpos[self._all_lace_qpos]).max()) - limit)
 
-    def _scale_lace_velocities(self, factor):
+    def scale_lace_velocities(self, factor):
         for dofs in self._lace_dof:
             self.data.qvel[dofs] *= factor
 
-    def _place_grippers(self):
+    def place_grippers(self):
         w = self.scene.gripper.start_width
         for arm in (0, 1):
             self.data.qpos[self._finger_qpos[arm]] = 0.5 * w
@@ -313,21 +315,21 @@ class MuJoCoShoeSystem(ShoeSystem):
         self._apply_controls(integrate=False)
         mujoco.mj_forward(self.model, self.data)
 
-    def _begin_run(self):
+    def begin_run(self):
         self._last_x = self.data.xpos.copy()
 
-    def _apply_setpoints(self):
+    def apply_setpoints(self):
         self._apply_controls()
 
-    def _advance(self, steps):
+    def advance(self, steps):
         mujoco.mj_step(self.model, self.data, nstep=steps)
         self._time += steps * self.dt
 
-    def _gripper_speeds_squared(self):
+    def gripper_speeds_squared(self):
         v = self.data.qvel[self._grip_dof]
         return (v * v).sum(axis=1).tolist()
 
-    def _watch(self, interval):
+    def divergence_screen(self, interval):
         return self._runaway(interval)
 
     def _apply_controls(self, integrate=True):
@@ -351,17 +353,17 @@ class MuJoCoShoeSystem(ShoeSystem):
         sim.max_speed. NaN fails the comparison too, and a reset after a MuJoCo warning is a jump."""
         x = self.data.xpos.copy()           # every body; the static ones never move
         if self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number:
-            return self._divergence()
+            return self.divergence()
         dx = x - self._last_x
         step = np.einsum("ij,ij->i", dx, dx)
         self._last_x = x
         worst = step.max()
         if worst < (self.scene.sim.max_speed * interval) ** 2:
             return ""
-        return self._divergence() or (f"{self._body_names[int(np.argmax(step))]} diverged: "
+        return self.divergence() or (f"{self._body_names[int(np.argmax(step))]} diverged: "
                                       f"speed {math.sqrt(worst) / interval:.3g} m/s")
 
-    def _divergence(self) -> str:
+    def divergence(self) -> str:
         """MuJoCo's own warnings, a finite state, links still joined (what a run ends on)."""
         d = self.data
         for w, what in WARNINGS.items():

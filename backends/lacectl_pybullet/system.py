@@ -3,14 +3,18 @@
 grippers driven by lacectl's setpoint generator and spatial-force PID.
 
 Each episode runs in a world built in its own DIRECT client: reset() builds a
-new one once the current world has run, then restores its saved start.
+new one once the current world has run, then restores its saved start. Engine
+settings live in the scene's `backend: {pybullet: {...}}`, read as PyBulletSettings.
 """
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import math
 import os
 import sys
+import typing
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -36,14 +40,48 @@ from pybullet_utils.bullet_client import BulletClient  # noqa: E402
 from lacectl.errors import ConfigError  # noqa: E402
 from lacectl.sim.gripper_control import SpatialPID, check_explicit_damping  # noqa: E402
 from lacectl.sim.lace_geometry import angles_towards, hanging_angles  # noqa: E402
+from lacectl.sim.scene import REACH, backend_settings, choice, number  # noqa: E402
 from lacectl.sim import palette  # noqa: E402
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo  # noqa: E402
 
 LACE_COLORS = (palette.LACE["left"], palette.LACE["right"])      # the one palette (lacectl/sim/palette.py)
-# Engine settings unless the scene's `backend: {pybullet: {...}}` overrides them. Bullet's
-# default 2 cm contact-breaking threshold keeps many speculative contacts around 1 cm laces;
-# 5 mm gave the same stage-1 outcome on 24 benchmark conditions, about 25% faster.
-ENGINE_DEFAULTS = {"contactBreakingThreshold": 0.005}
+
+
+@dataclass(frozen=True)
+class PyBulletSettings:
+    """The setPhysicsEngineParameter settings a scene's `backend: {pybullet: {...}}` may give, by Bullet's names;
+    None (every default but one) is Bullet's own, not passed. The step and the solver iterations are the scene's
+    (sim.timestep, sim.solver_iterations), and lacectl fixes numSubSteps 0 and deterministicOverlappingPairs 1."""
+    contactBreakingThreshold: float = number(0.005, 0, REACH, lo_open=True, doc="m; Bullet's default 2 cm keeps "
+                                             "many speculative contacts around 1 cm laces, 5 mm gave the same stage-1 "
+                                             "outcome on 24 benchmark conditions, about 25% faster")
+    erp: float | None = number(None, 0, 1.0, doc="joint error reduction per step")
+    contactERP: float | None = number(None, 0, 1.0, doc="contact error reduction per step")
+    frictionERP: float | None = number(None, 0, 1.0)
+    enableConeFriction: int | None = choice(None, (0, 1), doc="1: one implicit friction cone, 0: a pyramid")
+    numNonContactInnerIterations: int | None = number(None, 1, 10000, doc="passes over the joint limits and "
+                                                      "motors in each solver iteration")
+    constraintSolverType: int | None = choice(None, (1, 2, 3), doc="1 SI, 2 MLCP-PGS, 3 MLCP-Dantzig")
+    solverResidualThreshold: float | None = number(None, 0, 1.0, doc="the solver stops once its squared residual "
+                                                   "is below it")
+    contactSlop: float | None = number(None, 0, REACH, doc="m")
+    useSplitImpulse: int | None = choice(None, (0, 1))
+    splitImpulsePenetrationThreshold: float | None = number(None, -REACH, REACH, doc="m")
+    restitutionVelocityThreshold: float | None = number(None, 0, 1000.0, doc="m/s")
+    allowedCcdPenetration: float | None = number(None, 0, REACH, doc="m")
+    globalCFM: float | None = number(None, 0, 1.0)
+    warmStartingFactor: float | None = number(None, 0, 1.0)
+    enableSAT: int | None = choice(None, (0, 1))
+    minimumSolverIslandSize: int | None = number(None, 1, 1_000_000)
+
+    def parameters(self) -> dict:
+        """The keywords for setPhysicsEngineParameter: each setting that is not None, whole numbers as int
+        (Bullet refuses 3.0 for an integer)."""
+        hints = typing.get_type_hints(PyBulletSettings)
+        return {k: int(v) if int in typing.get_args(hints[k]) else v
+                for k, v in dataclasses.asdict(self).items() if v is not None}
+
+
 MAX_LINKS_PER_LACE = 64   # a lace is one multibody of 2 (n - 1) links; Bullet keeps the first 127 of more, silently
 
 
@@ -98,18 +136,13 @@ class _Gripper:
 
 
 class PyBulletShoeSystem(ShoeSystem):
-    """ShoeSystem on PyBullet. `scene.backend['pybullet']` may hold engine extras."""
+    """ShoeSystem on PyBullet. `scene.backend['pybullet']` may override PyBulletSettings' defaults."""
     max_links_per_lace = MAX_LINKS_PER_LACE
     max_links_why = f"PyBullet's multibody holds at most {MAX_LINKS_PER_LACE}"
 
     def __init__(self, scene):
-        super().__init__(scene)
-        self.dt = scene.sim.timestep
-        self._per_update = self._steps_per_update("scene.sim.timestep")
-        extras = scene.backend.get("pybullet", {})
-        if not isinstance(extras, dict):
-            raise ConfigError(f"scene.backend.pybullet = {extras!r}: expected a mapping of "
-                              f"setPhysicsEngineParameter settings")
+        self.engine = backend_settings(scene, "pybullet", PyBulletSettings)
+        super().__init__(scene, scene.sim.timestep, "scene.sim.timestep")
         self.client = None
         try:
             self._new_world()
@@ -123,19 +156,15 @@ class PyBulletShoeSystem(ShoeSystem):
         """A new client with the scene built in it and its start saved, the old client closed."""
         self.close()
         self.client = _quiet_client()
-        self._build({**ENGINE_DEFAULTS, **self.scene.backend.get("pybullet", {})})
+        self._build(self.engine.parameters())
         self._world_state = self.client.saveState()
         self._has_run = False
 
     # --- building ----------------------------------------------------------------
     def _build(self, extras):
         c, s = self.client, self.scene
-        try:
-            c.setPhysicsEngineParameter(**{"fixedTimeStep": self.dt, "numSolverIterations": s.sim.solver_iterations,
-                                           "numSubSteps": 0, "deterministicOverlappingPairs": 1, **extras})
-        except TypeError as e:     # pybullet names the unknown keyword
-            raise ConfigError(f"scene.backend.pybullet: {e} (a setPhysicsEngineParameter setting, e.g. "
-                              f"numSolverIterations, erp, contactBreakingThreshold)") from None
+        c.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSolverIterations=s.sim.solver_iterations,
+                                    numSubSteps=0, deterministicOverlappingPairs=1, **extras)
         c.setGravity(0, 0, s.sim.gravity)
         sh = s.shoe
         q_shoe = pb.getQuaternionFromEuler([0, math.pi / 2, 0])  # cylinder axis along world x
@@ -176,17 +205,16 @@ class PyBulletShoeSystem(ShoeSystem):
             vis = c.createVisualShape(pb.GEOM_CAPSULE, radius=r, length=length,
                                       visualFramePosition=[0, 0, 0.5 * length], rgbaColor=color)
             return col, vis
-        masses, cols, viss, pos, parents, types, axes, inertial = [], [], [], [], [], [], [], []
+        masses, cols, viss, pos, parents, axes, inertial = ([] for _ in range(7))
         for i in range(1, len(L)):
-            # dummy link: the first revolute (about local x), no shape, tiny mass
-            masses.append(1e-4); cols.append(-1); viss.append(-1)
-            pos.append([0, 0, L[i - 1]]); parents.append(0 if i == 1 else 2 * i - 2)
-            types.append(pb.JOINT_REVOLUTE); axes.append([1, 0, 0]); inertial.append([0, 0, 0])
-            # the link itself: the second revolute (about local y)
             col, vis = shapes(L[i])
-            masses.append(la.link_mass); cols.append(col); viss.append(vis)
-            pos.append([0, 0, 0]); parents.append(2 * i - 1)
-            types.append(pb.JOINT_REVOLUTE); axes.append([0, 1, 0]); inertial.append([0, 0, 0.5 * L[i]])
+            # a dummy link, the first revolute (about local x): no shape, tiny mass; then the link itself, the
+            # second revolute (about local y)
+            for link in ((1e-4, -1, -1, [0, 0, L[i - 1]], 0 if i == 1 else 2 * i - 2, [1, 0, 0], [0, 0, 0]),
+                         (la.link_mass, col, vis, [0, 0, 0], 2 * i - 1, [0, 1, 0], [0, 0, 0.5 * L[i]])):
+                for values, v in zip((masses, cols, viss, pos, parents, axes, inertial), link):
+                    values.append(v)
+        types = [pb.JOINT_REVOLUTE] * len(masses)
         col0, vis0 = shapes(L[0])
         m = len(masses)
         body = c.createMultiBody(
@@ -211,10 +239,10 @@ class PyBulletShoeSystem(ShoeSystem):
     # --- ShoeSystem ----------------------------------------------------------------
     @property
     def info(self) -> SystemInfo:
-        return SystemInfo("pybullet", pb.getAPIVersion().__str__(), self.dt)
+        return SystemInfo("pybullet", pb.getAPIVersion().__str__(), self.dt, extras=self.engine.parameters())
 
     # --- engine hooks --------------------------------------------------------------
-    def _restore_world(self):
+    def restore_world(self):
         """The built world, in a new client (28 ms) if this one has run: the client keeps history
         that restoreState leaves alone, and full demonstrations on a restored world could end differently
         from a fresh system's (docs/results.md, "Reset determinism")."""
@@ -222,7 +250,7 @@ class PyBulletShoeSystem(ShoeSystem):
             self._new_world()
         self.client.restoreState(self._world_state)
 
-    def _place_lace(self, arm, offsets, rest):
+    def place_lace(self, arm, offsets, rest):
         c, la, side = self.client, self.scene.lace, SIDES[arm]
         body = self.laces[arm]
         anchor = np.array([0.0, side * la.anchor_y, la.anchor_z]) + offsets[:3]
@@ -235,17 +263,17 @@ class PyBulletShoeSystem(ShoeSystem):
         for j, a in enumerate(q):
             c.resetJointState(body, j, float(a), 0.0)
 
-    def _lace_q(self, arm):
+    def lace_joint_positions(self, arm):
         return np.array([s[0] for s in self.client.getJointStates(self.laces[arm], self._lace_joints)])
 
-    def _scale_lace_velocities(self, factor):
+    def scale_lace_velocities(self, factor):
         c, joints = self.client, self._lace_joints
         for body in self.laces:       # one call per lace: it runs every update of every settle
             states = c.getJointStates(body, joints)
             c.resetJointStatesMultiDof(body, joints, targetValues=[[s[0]] for s in states],
                                        targetVelocities=[[factor * s[1]] for s in states])
 
-    def _place_grippers(self):
+    def place_grippers(self):
         c = self.client
         for gr in self.grippers:
             pos, w = gr.start
@@ -255,17 +283,17 @@ class PyBulletShoeSystem(ShoeSystem):
                 c.resetJointState(gr.body, j, 0.5 * w, 0.0)
             gr.pid.reset()
 
-    def _begin_run(self):
+    def begin_run(self):
         self._has_run = True
 
-    def _apply_setpoints(self):
+    def apply_setpoints(self):
         force = [self.scene.controller.finger_force_limit] * 2
         for gr, sp in zip(self.grippers, self.setpoints):
             half = 0.5 * sp.current[3]
             self.client.setJointMotorControlArray(gr.body, [0, 1], pb.POSITION_CONTROL,
                                                   targetPositions=[half, half], forces=force)
 
-    def _advance(self, steps):
+    def advance(self, steps):
         """The PID's forces every physics step. The per-step calls go to pybullet directly:
         BulletClient's per-call attribute lookup was a tenth of the Python time."""
         cid, step_simulation = self.client._client, pb.stepSimulation
@@ -282,11 +310,11 @@ class PyBulletShoeSystem(ShoeSystem):
             step_simulation(physicsClientId=cid)
             self._time += self.dt
 
-    def _gripper_speeds_squared(self):
+    def gripper_speeds_squared(self):
         vels = [self.client.getBaseVelocity(gr.body)[0] for gr in self.grippers]
         return [v[0] * v[0] + v[1] * v[1] + v[2] * v[2] for v in vels]
 
-    def _divergence(self) -> str:
+    def divergence(self) -> str:
         c = self.client
         vmax = self.scene.sim.max_speed
         for name, b in (("left gripper", self.grippers[0].body), ("right gripper", self.grippers[1].body)):

@@ -2,7 +2,10 @@
 
 Defaults follow the thesis's original Drake simulator (see
 docs/scene-model.md for each deviation and why). Every field carries its valid
-range in its metadata; `validate` walks the tree and names the bad field.
+range in its metadata (`number`, `numbers`, `choice`); `read_fields` is the one
+reader of such a dataclass from a mapping, for the scene's sections and for each
+backend's engine settings (`backend_settings`), and `validate` walks the tree
+and names the bad field.
 """
 from __future__ import annotations
 
@@ -34,14 +37,21 @@ MAX_GAIN = 1e12
 MAX_FORCE = 1e15        # N (and N m): the defaults are 1e4 N and 100 N m
 
 
-def _num(default, lo=None, hi=None, lo_open=False, doc=""):
+def number(default, lo=None, hi=None, lo_open=False, doc=""):
+    """A number field in [lo, hi] ((lo, hi] where `lo_open`); an int where the field is annotated int, and
+    None allowed where annotated `float | None`."""
     return field(default=default, metadata={"lo": lo, "hi": hi, "lo_open": lo_open, "doc": doc})
 
 
-def _vec(default, n, lo=None, hi=None, lo_open=False, doc="", max_n=None, count="numbers"):
+def numbers(default, n, lo=None, hi=None, lo_open=False, doc="", max_n=None, count="numbers"):
     """A tuple of `n` numbers (None: 1 to `max_n` of them, `count` saying what they are) each in [lo, hi]."""
     return field(default_factory=lambda: tuple(default),
                  metadata={"n": n, "max_n": max_n, "count": count, "lo": lo, "hi": hi, "lo_open": lo_open, "doc": doc})
+
+
+def choice(default, options, doc=""):
+    """A field that takes one of `options` (strings, or whole numbers where the field is annotated int)."""
+    return field(default=default, metadata={"choices": tuple(options), "doc": doc})
 
 
 _LENGTH = {"lo": 0, "hi": REACH, "lo_open": True}       # a size: positive, within reach
@@ -57,10 +67,10 @@ _DURATION = {"lo": 0, "hi": MAX_DURATION}
 @dataclass
 class ShoeConfig:
     """The shoe: a cylinder along world x, welded to the world."""
-    radius: float = _num(0.09, **_LENGTH)
-    length: float = _num(0.5, **_LENGTH)
-    center: tuple = _vec((0.0, 0.0, 0.5), 3, **_POSITION)
-    friction: float = _num(0.3, **_FRICTION)
+    radius: float = number(0.09, **_LENGTH)
+    length: float = number(0.5, **_LENGTH)
+    center: tuple = numbers((0.0, 0.0, 0.5), 3, **_POSITION)
+    friction: float = number(0.3, **_FRICTION)
 
 
 @dataclass
@@ -70,15 +80,15 @@ class LaceConfig:
     The first link is welded to the shoe top and runs horizontally outwards from
     the anchor at (0, +-anchor_y, anchor_z); the rest hang from it.
     """
-    link_lengths: tuple = _vec([0.05] * 12 + [0.10] * 7, None, **_LENGTH, max_n=MAX_LINKS_PER_LACE,
+    link_lengths: tuple = numbers([0.05] * 12 + [0.10] * 7, None, **_LENGTH, max_n=MAX_LINKS_PER_LACE,
                               count="links per lace")
-    radius: float = _num(0.01, **_LENGTH)
-    link_mass: float = _num(0.02, **_MASS)
-    joint_damping: float = _num(0.001, 0, MAX_GAIN, doc="N m s/rad")
-    joint_limit: float = _num(1.0, 0, math.pi, lo_open=True, doc="rad, symmetric")
-    friction: float = _num(0.5, **_FRICTION)
-    anchor_y: float = _num(0.06, 0, REACH)
-    anchor_z: float = _num(0.6, **_POSITION)
+    radius: float = number(0.01, **_LENGTH)
+    link_mass: float = number(0.02, **_MASS)
+    joint_damping: float = number(0.001, 0, MAX_GAIN, doc="N m s/rad")
+    joint_limit: float = number(1.0, 0, math.pi, lo_open=True, doc="rad, symmetric")
+    friction: float = number(0.5, **_FRICTION)
+    anchor_y: float = number(0.06, 0, REACH)
+    anchor_z: float = number(0.6, **_POSITION)
 
     @property
     def length(self) -> float:
@@ -88,8 +98,8 @@ class LaceConfig:
 @dataclass
 class ConnectorConfig:
     """The thin cylinder along y joining the two anchors, so the laces read as one."""
-    radius: float = _num(0.01, **_LENGTH)
-    friction: float = _num(0.0, **_FRICTION)
+    radius: float = number(0.01, **_LENGTH)
+    friction: float = number(0.0, **_FRICTION)
 
 
 @dataclass
@@ -100,57 +110,57 @@ class GripperConfig:
     body's thickness. `width` is the gap between the fingers' inner faces;
     each finger carries an inward block over its last `block_size[1]` metres.
     """
-    body_size: tuple = _vec((0.146, 0.0725, 0.0495), 3, **_LENGTH)
-    body_mass: float = _num(1.0, **_MASS)
-    finger_size: tuple = _vec((0.016, 0.075, 0.02), 3, **_LENGTH)
-    finger_mass: float = _num(0.05, **_MASS)
-    block_size: tuple = _vec((0.016, 0.02, 0.02), 3, **_LENGTH)
-    block_inset: float = _num(0.008, 0, REACH, doc="how far each block reaches inward")
-    max_width: float = _num(0.11, **{**_LENGTH, "doc": "2 x 0.055 m finger travel"})
-    friction: float = _num(1.0, **_FRICTION)
-    left_position: tuple = _vec((0.0, -0.29, 0.5), 3, **_POSITION)
-    left_rpy: tuple = _vec((0.14, 0.0, 0.0), 3, **_ANGLE)
-    right_position: tuple = _vec((0.0, 0.29, 0.5), 3, **_POSITION)
-    right_rpy: tuple = _vec((3.0, 0.0, 0.0), 3, **_ANGLE)
-    start_width: float = _num(0.01, 0, REACH)
+    body_size: tuple = numbers((0.146, 0.0725, 0.0495), 3, **_LENGTH)
+    body_mass: float = number(1.0, **_MASS)
+    finger_size: tuple = numbers((0.016, 0.075, 0.02), 3, **_LENGTH)
+    finger_mass: float = number(0.05, **_MASS)
+    block_size: tuple = numbers((0.016, 0.02, 0.02), 3, **_LENGTH)
+    block_inset: float = number(0.008, 0, REACH, doc="how far each block reaches inward")
+    max_width: float = number(0.11, **{**_LENGTH, "doc": "2 x 0.055 m finger travel"})
+    friction: float = number(1.0, **_FRICTION)
+    left_position: tuple = numbers((0.0, -0.29, 0.5), 3, **_POSITION)
+    left_rpy: tuple = numbers((0.14, 0.0, 0.0), 3, **_ANGLE)
+    right_position: tuple = numbers((0.0, 0.29, 0.5), 3, **_POSITION)
+    right_rpy: tuple = numbers((3.0, 0.0, 0.0), 3, **_ANGLE)
+    start_width: float = number(0.01, 0, REACH)
 
 
 @dataclass
 class ControllerConfig:
     """Velocity-limited setpoint controller over a spatial-force PID (thesis 2.2)."""
-    max_speed: float = _num(0.06, 0, 10.0, lo_open=True, doc="m/s on the leading axis (under sim.max_speed's "
+    max_speed: float = number(0.06, 0, 10.0, lo_open=True, doc="m/s on the leading axis (under sim.max_speed's "
                             "20 m/s, past which a body has diverged)")
-    update_period: float = _num(0.005, 0, 0.1, lo_open=True, doc="s between setpoint updates (at most 20 x the "
+    update_period: float = number(0.005, 0, 0.1, lo_open=True, doc="s between setpoint updates (at most 20 x the "
                                 "default; at least sim.timestep)")
-    max_width_step: float = _num(0.001, 0, 0.1, lo_open=True, doc="m per setpoint update (the gripper opens 0.11 m)")
-    kp: float = _num(10000.0, **_GAIN, doc="N/m")
-    ki: float = _num(1.0, **_GAIN, doc="N/(m s)")
-    kd: float = _num(200.0, **_GAIN, doc="N s/m")
-    kp_rot: float = _num(100.0, **_GAIN, doc="N m/rad")
-    ki_rot: float = _num(0.1, **_GAIN)
-    kd_rot: float = _num(1.0, **_GAIN, doc="N m s/rad")
-    force_limit: float = _num(10000.0, **_FORCE)
-    torque_limit: float = _num(100.0, **_FORCE)
+    max_width_step: float = number(0.001, 0, 0.1, lo_open=True, doc="m per setpoint update (the gripper opens 0.11 m)")
+    kp: float = number(10000.0, **_GAIN, doc="N/m")
+    ki: float = number(1.0, **_GAIN, doc="N/(m s)")
+    kd: float = number(200.0, **_GAIN, doc="N s/m")
+    kp_rot: float = number(100.0, **_GAIN, doc="N m/rad")
+    ki_rot: float = number(0.1, **_GAIN)
+    kd_rot: float = number(1.0, **_GAIN, doc="N m s/rad")
+    force_limit: float = number(10000.0, **_FORCE)
+    torque_limit: float = number(100.0, **_FORCE)
     gravity_compensation: bool = True
-    finger_force_limit: float = _num(40.0, **_FORCE)
-    settle_speed: float = _num(0.02, 0, 10.0, lo_open=True, doc="m/s: a move ends below this")
-    move_time_limit: float = _num(8.0, **{**_DURATION, "lo_open": True}, doc="s of sim time per move")
+    finger_force_limit: float = number(40.0, **_FORCE)
+    settle_speed: float = number(0.02, 0, 10.0, lo_open=True, doc="m/s: a move ends below this")
+    move_time_limit: float = number(8.0, **{**_DURATION, "lo_open": True}, doc="s of sim time per move")
 
 
 @dataclass
 class SimConfig:
-    timestep: float = _num(0.001, MIN_TIMESTEP, MAX_TIMESTEP, doc="s")
-    solver_iterations: int = _num(50, 1, 10000, doc="per step: PyBullet's cost grows with it (50 by default)")
-    gravity: float = _num(-9.81, -100.0, 100.0, doc="m/s^2 along z, within 10 g")
-    settle_time: float = _num(1.5, **_DURATION, doc="s the laces settle after an initial condition is placed (damped, "
-                              "from the rest shape; undamped where rest_settle_time is 0)")
-    rest_settle_time: float = _num(3.0, **_DURATION, doc="s the nominal laces settle, damped, once when the system is "
-                                   "built: the rest shape every initial condition is placed in (0: hanging straight "
-                                   "from the anchors and swinging; with settle_time 0.5, the start before December "
-                                   "2026)")
-    max_speed: float = _num(20.0, 0, 1000.0, lo_open=True, doc="m/s above which a body has diverged")
-    max_link_gap: float = _num(0.01, 0, REACH, lo_open=True, doc="m: lace links further apart are torn")
-    max_joint_excess: float = _num(0.5, 0, 2 * math.pi, lo_open=True, doc="rad past lace.joint_limit at which a "
+    timestep: float = number(0.001, MIN_TIMESTEP, MAX_TIMESTEP, doc="s")
+    solver_iterations: int = number(50, 1, 10000, doc="per step: PyBullet's cost grows with it (50 by default)")
+    gravity: float = number(-9.81, -100.0, 100.0, doc="m/s^2 along z, within 10 g")
+    settle_time: float = number(1.5, **_DURATION, doc="s the laces settle after an initial condition is placed "
+                                "(damped, from the rest shape; undamped where rest_settle_time is 0)")
+    rest_settle_time: float = number(3.0, **_DURATION, doc="s the nominal laces settle, damped, once when the system "
+                                     "is built: the rest shape every initial condition is placed in (0: hanging "
+                                     "straight from the anchors and swinging; with settle_time 0.5, the start before "
+                                     "December 2026)")
+    max_speed: float = number(20.0, 0, 1000.0, lo_open=True, doc="m/s above which a body has diverged")
+    max_link_gap: float = number(0.01, 0, REACH, lo_open=True, doc="m: lace links further apart are torn")
+    max_joint_excess: float = number(0.5, 0, 2 * math.pi, lo_open=True, doc="rad past lace.joint_limit at which a "
                                    "lace is broken")
 
 
@@ -197,15 +207,7 @@ class SceneConfig:
                     raise ConfigError(f"scene.backend: expected a mapping, got {value!r}")
                 kwargs[key] = value
                 continue
-            if not isinstance(value, dict):
-                raise ConfigError(f"scene.{key}: expected a mapping, got {value!r}")
-            names = {f.name for f in dataclasses.fields(sub)}
-            for k in value:
-                if k not in names:
-                    raise ConfigError(f"scene.{key}: unknown field {k!r}; known: {sorted(names)}")
-            kinds = typing.get_type_hints(sub)       # a list is a tuple field's value; elsewhere it stays a list
-            conv = {k: tuple(v) if isinstance(v, list) and kinds[k] is tuple else v for k, v in value.items()}
-            kwargs[key] = sub(**conv)
+            kwargs[key] = read_fields(sub, value, f"scene.{key}")
         return cls(**kwargs)
 
     @classmethod
@@ -224,49 +226,93 @@ class SceneConfig:
         return text
 
 
+def read_fields(cls, data, name: str):
+    """The mapping `data` as the dataclass `cls`, each field it does not name at its default: the one reader of
+    the scene's sections and of a backend's engine settings. A ConfigError names `name` and a key `cls` has no
+    field for, or `name.<key>` and a value outside its field's type or range (its metadata: number, numbers,
+    choice). A list is a tuple field's value, as YAML writes one."""
+    if not isinstance(data, dict):
+        raise ConfigError(f"{name} = {data!r}: expected a mapping")
+    names = [f.name for f in dataclasses.fields(cls)]
+    for key in data:
+        if key not in names:
+            raise ConfigError(f"{name}: {key!r} is unknown; known: {sorted(names)}")
+    kinds = typing.get_type_hints(cls)
+    value = cls(**{k: tuple(v) if isinstance(v, list) and kinds[k] is tuple else v for k, v in data.items()})
+    check_fields(value, name)
+    return value
+
+
+def check_fields(value, name: str) -> None:
+    """A ConfigError naming `name.<field>` for the first field of the dataclass `value` outside its type or
+    range; a field annotated `<kind> | None` may also be None."""
+    hints = typing.get_type_hints(type(value))
+    for f in dataclasses.fields(value):
+        kind, v = hints[f.name], getattr(value, f.name)
+        kinds = typing.get_args(kind)
+        if type(None) in kinds:
+            if v is None:
+                continue
+            kind = next(k for k in kinds if k is not type(None))
+        _check(f"{name}.{f.name}", v, f.metadata, kind)
+
+
+def backend_settings(scene: "SceneConfig", backend: str, settings):
+    """The scene's `backend: {<backend>: {...}}` section as the backend's settings dataclass `settings`
+    (read_fields: a setting not given keeps its default; an unknown one or a bad value is refused, named in full,
+    e.g. scene.backend.mujoco.timestep). No section, or an empty one, is every default."""
+    section = scene.backend.get(backend)
+    return read_fields(settings, {} if section is None else section, f"scene.backend.{backend}")
+
+
 def _check(name: str, value, meta: dict, kind):
+    """A ConfigError naming `name` and `value` unless the value is a `kind` within its field's metadata."""
     if kind is bool:
         if not isinstance(value, bool):
             raise ConfigError(f"{name} = {value!r}: expected true or false")
-        return
-    if kind is tuple:
-        if not isinstance(value, (tuple, list)):
-            raise ConfigError(f"{name} = {value!r}: expected a list of numbers")
-        n = meta.get("n")
-        if n is not None and len(value) != n:
-            raise ConfigError(f"{name} = {list(value)!r}: expected {n} numbers, got {len(value)}")
-        if len(value) == 0:
-            raise ConfigError(f"{name} = []: expected at least one number")
-        max_n = meta.get("max_n")
-        if max_n is not None and len(value) > max_n:
-            raise ConfigError(f"{name}: {len(value)} {meta['count']}; at most {max_n}")
-        for i, v in enumerate(value):
-            _check(f"{name}[{i}]", v, meta, float)
-        return
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    elif kind is tuple:
+        _check_list(name, value, meta)
+    else:
+        _check_kind(name, value, kind)
+        _check_range(name, value, meta)
+
+
+def _check_list(name: str, value, meta: dict):
+    n = meta.get("n")
+    if not isinstance(value, (tuple, list)):
+        raise ConfigError(f"{name} = {value!r}: expected a list of {'' if n is None else f'{n} '}numbers")
+    if n is not None and len(value) != n:
+        raise ConfigError(f"{name} = {list(value)!r}: expected {n} numbers, got {len(value)}")
+    if len(value) == 0:
+        raise ConfigError(f"{name} = []: expected at least one number")
+    max_n = meta.get("max_n")
+    if max_n is not None and len(value) > max_n:
+        raise ConfigError(f"{name}: {len(value)} {meta['count']}; at most {max_n}")
+    for i, v in enumerate(value):
+        _check(f"{name}[{i}]", v, meta, float)
+
+
+def _check_kind(name: str, value, kind):
+    if kind is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{name} = {value!r}: expected a string")
+    elif isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError(f"{name} = {value!r}: expected a number")
-    if kind is int and not float(value).is_integer():
+    elif kind is int and not float(value).is_integer():
         raise ConfigError(f"{name} = {value!r}: expected an integer")
-    if not math.isfinite(value):
+    elif not math.isfinite(value):
         raise ConfigError(f"{name} = {value!r}: must be finite")
-    lo, hi = meta.get("lo"), meta.get("hi")
+
+
+def _check_range(name: str, value, meta: dict):
+    choices, lo, hi = meta.get("choices"), meta.get("lo"), meta.get("hi")
+    if choices is not None and value not in choices:
+        raise ConfigError(f"{name} = {value!r}: expected one of {', '.join(repr(c) for c in choices)}")
     if lo is not None and (value < lo or (meta.get("lo_open") and value == lo)):
         op = ">" if meta.get("lo_open") else ">="
         raise ConfigError(f"{name} = {value!r}: must be {op} {lo}")
     if hi is not None and value > hi:
         raise ConfigError(f"{name} = {value!r}: must be <= {hi}")
-
-
-def engine_settings_from(scene: "SceneConfig", backend: str, defaults: dict) -> dict:
-    """`defaults` updated by the scene's `backend: {<backend>: {...}}` mapping; a ConfigError for a section that
-    is not a mapping or names an unknown setting (each backend then checks its values)."""
-    extras = scene.backend.get(backend, {}) or {}
-    if not isinstance(extras, dict):
-        raise ConfigError(f"scene.backend.{backend} = {extras!r}: expected a mapping")
-    unknown = sorted(set(extras) - set(defaults))
-    if unknown:
-        raise ConfigError(f"scene.backend.{backend}: unknown setting {unknown[0]!r}; known: {sorted(defaults)}")
-    return {**defaults, **extras}
 
 
 def validate(scene: SceneConfig) -> None:
@@ -279,10 +325,7 @@ def validate(scene: SceneConfig) -> None:
             continue
         if not dataclasses.is_dataclass(sub):
             raise ConfigError(f"scene.{section.name} = {sub!r}: expected a mapping")
-        hints = typing.get_type_hints(type(sub))
-        for f in dataclasses.fields(sub):
-            kind = hints[f.name]
-            _check(f"scene.{section.name}.{f.name}", getattr(sub, f.name), f.metadata, kind)
+        check_fields(sub, f"scene.{section.name}")
     la = scene.lace
     for i, length in enumerate(la.link_lengths):
         if length <= 2 * la.radius:

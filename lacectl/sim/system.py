@@ -8,6 +8,11 @@ reset() (the initial condition, the settle tail), move() and the loop of
 setpoint updates, settle and divergence checks that runs it; and it turns the
 raw state into the observation y in R^183 (lacectl.sim.spec), lace frames for
 closed-loop primitives and the lace-defect check.
+
+The contract a backend fulfils is in one place, ShoeSystem's two sections "engine
+hooks" (what the control flow calls) and "the state a backend reads out" (what the
+rest of lacectl reads); each method's docstring says what it takes and returns, in
+which units and frames. lacectl.conformance.check_backend holds a backend to it.
 """
 from __future__ import annotations
 
@@ -110,8 +115,10 @@ def _max_angle(rots) -> float:
 class ShoeSystem(abc.ABC):
     """A shoe scene; reset() returns it to an initial condition, bitwise as a freshly built system would be.
 
-    A backend's constructor sets `dt` (the physics timestep) and `_per_update` (physics steps per setpoint
-    update, from `_steps_per_update`), builds its world, and calls reset().
+    A backend's constructor reads its engine settings (lacectl.sim.scene.backend_settings, into its settings
+    dataclass), calls `super().__init__(scene, timestep, timestep_setting)` before it builds anything, builds its
+    world and calls reset(). It implements every abstract method below; the base class calls the engine hooks.
+    World frame: z up, the shoe along x, the left lace and gripper on -y. Units SI: m, s, rad, kg, N.
     """
 
     # the most links per lace the engine itself can build, where that is below the scene's own limit (None: no
@@ -119,32 +126,33 @@ class ShoeSystem(abc.ABC):
     max_links_per_lace: int | None = None
     max_links_why: str = ""
 
-    def __init__(self, scene: SceneConfig):
+    def __init__(self, scene: SceneConfig, timestep: float, timestep_setting: str):
+        """`timestep`: the backend's physics step in s, from its setting `timestep_setting` (named in errors, e.g.
+        'scene.backend.mujoco.timestep' or 'scene.sim.timestep'). Sets `dt` (s) and `steps_per_update` (physics
+        steps per setpoint update), once the lace is within the engine's `max_links_per_lace`, the steps each of
+        the scene's durations implies at that step within MAX_STEPS_PER_RUN, and the update a whole number of
+        steps; a ConfigError otherwise."""
         n, limit = len(scene.lace.link_lengths), self.max_links_per_lace
         if limit is not None and n > limit:
             raise ConfigError(f"scene.lace.link_lengths: {n} links per lace; {self.max_links_why}")
         self.scene = scene
+        self.dt = float(timestep)
+        self._timestep_setting = timestep_setting
+        sim = scene.sim
+        for what, seconds in (("scene.sim.rest_settle_time", sim.rest_settle_time),
+                              ("scene.sim.settle_time", sim.settle_time),
+                              ("scene.controller.move_time_limit", scene.controller.move_time_limit)):
+            self._check_steps(what, seconds)
+        self.steps_per_update = steps_per_update(scene.controller, self.dt, timestep_setting)
         self.geometry = LaceGeometry(scene.lace)
         self.setpoints: list[SetpointGenerator] = []     # one per gripper, left then right
         self._time = 0.0
         self._rest = None       # per lace, its links' directions at rest (found once, on the first reset)
 
-    def _steps_per_update(self, timestep_field: str) -> int:
-        """Physics steps per setpoint update at the backend's `dt` (the setting `timestep_field`), once the steps
-        each of the scene's durations implies at that step are checked (MAX_STEPS_PER_RUN). A backend's
-        constructor calls it before it builds anything."""
-        self._timestep_field = timestep_field
-        sim = self.scene.sim
-        for what, seconds in (("scene.sim.rest_settle_time", sim.rest_settle_time),
-                              ("scene.sim.settle_time", sim.settle_time),
-                              ("scene.controller.move_time_limit", self.scene.controller.move_time_limit)):
-            self._check_steps(what, seconds)
-        return steps_per_update(self.scene.controller, self.dt, timestep_field)
-
     def _check_steps(self, what: str, seconds: float) -> None:
         steps = seconds / self.dt
         if steps > MAX_STEPS_PER_RUN:
-            raise ConfigError(f"{what} = {seconds} s at {self._timestep_field} = {self.dt} s: {round(steps)} physics "
+            raise ConfigError(f"{what} = {seconds} s at {self._timestep_setting} = {self.dt} s: {round(steps)} physics "
                               f"steps, more than the {MAX_STEPS_PER_RUN} one run of control updates may take "
                               f"(lacectl.sim.system.MAX_STEPS_PER_RUN); shorten it or lengthen the step")
 
@@ -171,18 +179,18 @@ class ShoeSystem(abc.ABC):
 
     def _damp_laces(self, system) -> None:
         """Per control update: every lace velocity scaled down, mass-proportional damping at REST_DECAY."""
-        self._scale_lace_velocities(math.exp(-REST_DECAY * self._per_update * self.dt))
+        self.scale_lace_velocities(math.exp(-REST_DECAY * self.steps_per_update * self.dt))
 
     def _place_start(self, ic: InitialCondition, rest) -> None:
         """The built world with each lace placed for `ic` (in the rest's shape, or hanging straight where
         `rest` is None) and the grippers at their start, time 0."""
-        self._restore_world()
+        self.restore_world()
         for arm, offsets in enumerate(ic.offsets):
-            self._place_lace(arm, offsets, None if rest is None else rest[arm])
+            self.place_lace(arm, offsets, None if rest is None else rest[arm])
         g = self.scene.gripper
         self.setpoints = [SetpointGenerator(self.scene.controller, p, g.start_width)
                           for p in (g.left_position, g.right_position)]
-        self._place_grippers()
+        self.place_grippers()
         self._time = 0.0
 
     def _find_rest(self) -> list:
@@ -194,7 +202,8 @@ class ShoeSystem(abc.ABC):
         self._place_start(InitialCondition.nominal(), None)
         self._run(self.scene.sim.rest_settle_time, stop_when_settled=False, callback=self._damp_laces)
         limit = self.scene.lace.joint_limit if self.scene.lace.joint_limit < math.pi else math.inf
-        return [RestShape(self.lace_links(lace)[1][1:, :, 2].copy(), np.maximum(limit, np.abs(self._lace_q(arm))))
+        return [RestShape(self.lace_links(lace)[1][1:, :, 2].copy(),
+                          np.maximum(limit, np.abs(self.lace_joint_positions(arm))))
                 for arm, lace in enumerate(LACES)]
 
     def move(self, move: Move, callback=None) -> MoveResult:
@@ -215,7 +224,7 @@ class ShoeSystem(abc.ABC):
         """Up to `duration` sim seconds of control updates: advance the setpoints, hand them to the
         engine, watch for divergence, stop once settled (if asked), step the physics. The largest
         gripper-lace force and joint excess are sampled at every update."""
-        per_update, settle_speed_squared = self._per_update, self.scene.controller.settle_speed ** 2
+        per_update, settle_speed_squared = self.steps_per_update, self.scene.controller.settle_speed ** 2
         n_steps = int(round(duration / self.dt))
         t0, interval = self._time, per_update * self.dt
         res = MoveResult(False, False, "", 0.0, 0)    # its peaks (max_...) rise at every update
@@ -223,26 +232,26 @@ class ShoeSystem(abc.ABC):
         def result(settled, diverged, reason):
             res.settled, res.diverged, res.reason, res.duration = settled, diverged, reason, self._time - t0
             return res
-        self._begin_run()
+        self.begin_run()
         for k in range(-(-n_steps // per_update)):
             for sp in self.setpoints:
                 sp.update()
-            self._apply_setpoints()
+            self.apply_setpoints()
             if callback is not None:
                 callback(self)
             if k:
                 res.max_contacts = max(res.max_contacts, self.contacts())
-                reason = self._watch(interval)
+                reason = self.divergence_screen(interval)
                 if reason:
                     return result(False, True, reason)
                 res.max_grip_force = max(res.max_grip_force, float(self.gripper_lace_forces().max()))
                 res.max_joint_excess = max(res.max_joint_excess, self.joint_excess())
                 if (stop_when_settled and all(sp.reached for sp in self.setpoints)
-                        and all(v < settle_speed_squared for v in self._gripper_speeds_squared())):
-                    reason = self._divergence()
+                        and all(v < settle_speed_squared for v in self.gripper_speeds_squared())):
+                    reason = self.divergence()
                     return result(False, True, reason) if reason else result(True, False, "settled")
-            self._advance(min(per_update, n_steps - k * per_update))
-        reason = self._divergence()
+            self.advance(min(per_update, n_steps - k * per_update))
+        reason = self.divergence()
         return result(False, True, reason) if reason else result(False, False, "time limit: grippers still moving")
 
     def hold(self, seconds: float) -> MoveResult:
@@ -254,93 +263,119 @@ class ShoeSystem(abc.ABC):
     def sim_time(self) -> float:
         return self._time
 
-    # --- engine hooks a backend implements ----------------------------------------
+    # --- engine hooks: what the control flow (reset, move, hold) calls; a backend implements them ------------
     @abc.abstractmethod
-    def _restore_world(self) -> None:
-        """Back to the world as built, grippers and laces at rest where it put them."""
-
-    @abc.abstractmethod
-    def _place_lace(self, arm: int, offsets: np.ndarray, rest: "RestShape | None") -> None:
-        """Move lace `arm`'s (0 left, 1 right) welded anchor by offsets (dx, dy, dz, roll, pitch, yaw)
-        about its inner end, the links after it in the `rest` shape (angles_towards(R_anchor,
-        rest.directions, rest.bounds)), or, where None, hanging straight down from it (hanging_angles); at rest."""
+    def restore_world(self) -> None:
+        """Back to the world as built: every body where the build put it, at rest, and the engine's own state
+        (warm starts, contact caches) as a fresh build has it, so that a reset system rolls out bitwise as a freshly
+        built one. Restore rather than rebuild where the engine allows (MuJoCo's mj_resetData is exact)."""
 
     @abc.abstractmethod
-    def _lace_q(self, arm: int) -> np.ndarray:
-        """Lace `arm`'s joint positions, anchor to tip (two per joint: about the parent's x, then y)."""
+    def place_lace(self, arm: int, offsets: np.ndarray, rest: RestShape | None) -> None:
+        """Lace `arm` (0 left, 1 right) placed at rest. `offsets` (6,): its welded anchor link moved by
+        offsets[:3] (m, world frame) and turned by roll, pitch, yaw offsets[3:] (rad, R = Rz Ry Rx, applied in
+        the world frame after the anchor's built rotation) about its inner end at (0, -+lace.anchor_y,
+        lace.anchor_z). The joints after it: the `rest` shape, lace_geometry.angles_towards(R_anchor,
+        rest.directions, rest.bounds); where `rest` is None, hanging straight down, hanging_angles(R_anchor, n)."""
 
     @abc.abstractmethod
-    def _scale_lace_velocities(self, factor: float) -> None:
-        """Multiply every lace joint's velocity by `factor`."""
+    def lace_joint_positions(self, arm: int) -> np.ndarray:
+        """Lace `arm`'s joint angles (rad), shape (2 (n - 1),) for n links: per joint from the anchor to the tip,
+        about the parent link's x, then its y (R_child = R_parent Rx(a) Ry(b)), the order place_lace sets them in.
+        The base class bounds the rest shape and reads joint-limit excess with them."""
 
     @abc.abstractmethod
-    def _place_grippers(self) -> None:
-        """Grippers at their start poses and widths, at rest; their controllers reset to the new
-        `self.setpoints`."""
-
-    def _begin_run(self) -> None:
-        """Called before a run of control updates (e.g. to remember where bodies are)."""
+    def scale_lace_velocities(self, factor: float) -> None:
+        """Every lace joint's velocity multiplied by `factor` (0 < factor <= 1): the base class damps the laces
+        to rest with it at every control update of the rest settle and of the settle after a placement."""
 
     @abc.abstractmethod
-    def _apply_setpoints(self) -> None:
-        """Hand the setpoints' current targets (`sp.current`) to the engine's controllers."""
+    def place_grippers(self) -> None:
+        """Both grippers at their start (scene.gripper's positions, rpy and start_width), at rest, with their
+        controllers (PID integrals, the engine's servo targets) reset to the new `self.setpoints`."""
+
+    def begin_run(self) -> None:
+        """Optional: called before each run of control updates (e.g. to remember where bodies are)."""
 
     @abc.abstractmethod
-    def _advance(self, steps: int) -> None:
-        """Step the physics `steps` timesteps with the gripper control applied; advance `self._time`."""
+    def apply_setpoints(self) -> None:
+        """Hand each setpoint's current target to the engine's controllers: `sp.current` of `self.setpoints`
+        (left then right) is x, y, z (m, world frame) and the finger width (m). Called at every control update,
+        before advance()."""
 
     @abc.abstractmethod
-    def _gripper_speeds_squared(self) -> list:
-        """Each gripper's squared linear speed (m^2/s^2), left then right."""
+    def advance(self, steps: int) -> None:
+        """Step the physics `steps` timesteps of `dt` with the gripper control applied, adding the simulated
+        time to `self._time` (s). An engine that fails part way stops there and says why in divergence()."""
 
     @abc.abstractmethod
-    def _divergence(self) -> str:
-        """'' if the simulation is sound, else why not (the full check, where a move ends)."""
+    def gripper_speeds_squared(self) -> list:
+        """Each gripper body's squared linear speed (m^2/s^2), left then right: a move has settled once both
+        are below controller.settle_speed squared."""
 
-    def _watch(self, interval: float) -> str:
-        """The per-update divergence check (default the full one); `interval` s since the last."""
-        return self._divergence()
+    @abc.abstractmethod
+    def divergence(self) -> str:
+        """'' if the simulation is sound, else why not, in a few words naming the body (e.g. 'left gripper
+        diverged: speed 31 m/s'): the full check, where a run of control updates ends. Every body slower than
+        sim.max_speed, a finite state, no warning from the engine, then self.lace_defect()."""
 
-    # --- what a backend implements ---------------------------------------------
+    def divergence_screen(self, interval: float) -> str:
+        """Optional: the check at every control update, `interval` s after the last; by default the full
+        divergence(). A cheaper screen passes what is surely sound and defers to divergence() otherwise."""
+        return self.divergence()
+
+    # --- the state a backend reads out: what the rest of lacectl reads -----------------------------------------
     @property
     @abc.abstractmethod
-    def info(self) -> SystemInfo: ...
+    def info(self) -> SystemInfo:
+        """What the backend is: its registered name, the engine's version, the timestep `dt` (s) and its engine
+        settings (name -> value) in `extras`."""
 
     @abc.abstractmethod
     def lace_links(self, lace: str) -> tuple[np.ndarray, np.ndarray]:
-        """Per link, anchor to tip: start points (n, 3) and rotations (n, 3, 3), z along the lace."""
+        """Per link of lace `lace` ('left' or 'right'), anchor to tip, n = len(scene.lace.link_lengths): start
+        points (n, 3) (m, world frame) and rotations (n, 3, 3), each link's z along the lace from its start."""
 
     @abc.abstractmethod
     def gripper_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Positions (2, 3), rotations (2, 3, 3), widths (2,), commanded targets (2, 4)."""
+        """Left then right: positions (2, 3) (m, world frame) and rotations (2, 3, 3) of each gripper's frame
+        (its fingers slide along x and point along +y), widths (2,) (m, between the inner finger faces), and
+        the commanded goals (2, 4), `sp.goal` of `self.setpoints` (x, y, z, width)."""
 
     @abc.abstractmethod
-    def contacts(self) -> int: ...
+    def contacts(self) -> int:
+        """The number of contact points now, between any two bodies."""
 
     @abc.abstractmethod
     def gripper_lace_contacts(self) -> np.ndarray:
-        """(2, 2) bool: [gripper, lace] touching, grippers and laces left then right."""
+        """(2, 2) bool: [gripper, lace] touching now, grippers and laces left then right (fingers included)."""
 
     @abc.abstractmethod
     def gripper_lace_forces(self) -> np.ndarray:
-        """(2, 2) N: [gripper, lace] the normal force summed over their contacts now (fingers included)."""
+        """(2, 2) N: [gripper, lace] the normal force summed over their contact points now (fingers included);
+        the base class samples its largest entry at every control update (MoveResult.max_grip_force)."""
 
     @abc.abstractmethod
     def penetration(self) -> float:
         """The deepest interpenetration of any contact now, in metres (0 without contacts)."""
 
     @abc.abstractmethod
-    def save_state(self): ...
+    def save_state(self):
+        """A branch point: an object restore_state takes back, every restore of which continues bitwise the
+        same. It holds the engine's state and the controllers' (`self.setpoints`' state(), PID integrals,
+        `self._time`)."""
 
     @abc.abstractmethod
-    def restore_state(self, state) -> None: ...
+    def restore_state(self, state) -> None:
+        """Back to the branch point `state` (from save_state); a ValueError where it can no longer be restored."""
 
     @abc.abstractmethod
-    def render(self, width: int = 640, height: int = 480) -> np.ndarray:
-        """An RGB image (height, width, 3) uint8 of the shoe, both laces and both grippers."""
+    def render(self, width: int = 640, height: int = 480, camera: dict | None = None) -> np.ndarray:
+        """An RGB image (height, width, 3) uint8 of the shoe, both laces and both grippers, seen from
+        DEFAULT_CAMERA updated by `camera` (its keys: target, distance, yaw, pitch, as PyBullet's camera)."""
 
     def close(self) -> None:
-        pass
+        """Release the engine (clients, renderers); the system is not used after it. By default nothing."""
 
     # --- shared by every backend ---------------------------------------------------
     def observe(self) -> Observation:
@@ -364,7 +399,7 @@ class ShoeSystem(abc.ABC):
         limit = self.scene.lace.joint_limit
         if limit >= math.pi:
             return 0.0
-        return max(0.0, max(float(np.abs(self._lace_q(arm)).max()) for arm in (0, 1)) - limit)
+        return max(0.0, max(float(np.abs(self.lace_joint_positions(arm)).max()) for arm in (0, 1)) - limit)
 
     def joint_bend(self, lace: str) -> float:
         """The largest universal-joint angle along `lace` (rad), from its link frames."""

@@ -2,7 +2,7 @@
 import pytest
 
 import lacectl
-from lacectl.controllers.demonstration import Demonstration
+from lacectl.conformance import BackendUnderTest
 
 BACKENDS = sorted(lacectl.available_backends())
 
@@ -13,13 +13,8 @@ def backend(request):
 
 
 @pytest.fixture(scope="session")
-def system(backend):
-    """One shoe per backend for the whole session: reset() between tests is the point."""
-    s = lacectl.make_system(backend)
-    yield s
-    s.close()
-
-
-@pytest.fixture(scope="session")
-def demo(backend):
-    return Demonstration.load(f"{backend}-open-loop")
+def subject(backend):
+    """One shoe per backend for the whole session: reset() between checks is the point."""
+    b = BackendUnderTest(backend)
+    yield b
+    b.close()
