@@ -75,6 +75,7 @@ def linear_dataset(episodes=240, T=3, seed=0):
                        "episodes": episodes, "horizon": T})
 
 
+@pytest.mark.slow
 def test_training_on_a_known_linear_system_drives_both_losses_near_zero(tmp_path):
     data = linear_dataset()
     cfg = TrainConfig(steps=3, lr=1e-2, epochs=150, patience=150, dynamics_weight=1.0)
@@ -89,6 +90,7 @@ def test_training_on_a_known_linear_system_drives_both_losses_near_zero(tmp_path
     assert (tmp_path / "curves.png").exists() and (tmp_path / "curves.csv").read_text().count("\n") == 151
 
 
+@pytest.mark.slow
 def test_checkpoints_round_trip_and_training_resumes_exactly(tmp_path):
     data = linear_dataset(episodes=60)
     mc = ModelConfig(obs_dim=4, act_dim=2, horizon=3, latent=4, hidden=[8])
@@ -117,6 +119,7 @@ def test_checkpoints_round_trip_and_training_resumes_exactly(tmp_path):
         TrainConfig(augment=["rotation"]).validate()
 
 
+@pytest.mark.slow
 def test_resumed_dataset_generation_equals_an_uninterrupted_one(system, tmp_path):
     cost = DemonstrationCost.shipped("pybullet", 1)
     opts = dict(demonstration="pybullet-open-loop", episodes=3, seed=5, cost=cost,

@@ -69,6 +69,7 @@ def test_backends_import_only_the_sim_layer(path):
             assert name.split(".")[1] in ("sim", "errors"), f"{path.relative_to(ROOT)} imports {name}"
 
 
+@pytest.mark.slow
 def test_importing_the_core_loads_no_engine():
     code = ("import sys, lacectl, lacectl.cli, lacectl.search, lacectl.ais.training, lacectl.run.evaluation, "
             "lacectl.conformance;"

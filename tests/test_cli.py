@@ -2,11 +2,13 @@ import re
 import subprocess
 import sys
 
+import pytest
 from PIL import Image
 
 from lacectl.cli import main
 
 
+@pytest.mark.slow
 def test_demo_stage1_prints_moves_and_success(capsys):
     assert main(["demo", "--stage", "1"]) == 0
     out = capsys.readouterr().out
@@ -21,6 +23,7 @@ def test_demo_on_mujoco_is_one_name_away(capsys):
     assert "mujoco" in out and "stage 1 (lift both laces): SUCCESS" in out
 
 
+@pytest.mark.slow
 def test_the_full_demo_prints_the_tie_verdict_with_its_numbers(capsys):
     """The full demonstration prints each stage's verdict with the numbers its check measured."""
     assert main(["demo", "--backend", "mujoco"]) == 0
@@ -31,6 +34,7 @@ def test_the_full_demo_prints_the_tie_verdict_with_its_numbers(capsys):
     assert re.search(r"largest gripper-lace normal force \d+ N \(move \d+\); lace joints at most \d\.\d{3} rad", out)
 
 
+@pytest.mark.slow
 def test_demo_renders_frames_and_gif(tmp_path, capsys):
     folder = tmp_path / "frames"
     assert main(["demo", "--stage", "1", "--render", str(folder), "--frame-every", "2.0"]) == 0
@@ -55,6 +59,7 @@ def test_console_script_is_installed():
     assert out.returncode == 0 and "--render" in out.stdout
 
 
+@pytest.mark.slow
 def test_cost_command_builds_a_loadable_cost(tmp_path, capsys):
     from lacectl.task.cost import DemonstrationCost
     out = tmp_path / "cost.npz"
@@ -67,6 +72,7 @@ def test_cost_command_builds_a_loadable_cost(tmp_path, capsys):
     assert all(cost(cost.references[0, t], t) == 0.0 for t in range(5))
 
 
+@pytest.mark.slow
 def test_benchmark_command_writes_results_and_the_table(tmp_path, capsys):
     from lacectl.run.evaluation import Results
     out = tmp_path / "bench"
@@ -81,6 +87,7 @@ def test_benchmark_command_writes_results_and_the_table(tmp_path, capsys):
     assert "| closed-loop | pybullet-closed-loop | 2 / 2 |" in (out / "table.md").read_text()
 
 
+@pytest.mark.slow
 def test_search_command_checkpoints_resumes_and_its_best_policy_benchmarks(tmp_path, capsys):
     out = tmp_path / "search"
     common = ["search", "--policy", "closed-loop", "--samples", "1", "--popsize", "2", "--workers", "2",

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow       # every page run as a script: minutes
+
 DOCS = Path(__file__).resolve().parent.parent / "docs"
 PAGES = sorted(p for p in DOCS.glob("*.md") if "```python" in p.read_text())
 BLOCK = re.compile(r"(?:<!-- a script of its own: ([\w.-]+) -->\n)?```python\n(.*?)```", flags=re.S)

@@ -24,6 +24,7 @@ def site(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_every_page_is_built(site):
     for page in sorted((ROOT / "docs").glob("*.md")):
         built = site / ("index.html" if page.stem == "index" else f"{page.stem}/index.html")
@@ -54,6 +55,7 @@ def _copy(tmp_path) -> Path:
     return tmp_path / "docs"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("breakage, message", [
     ("[gone](no-such-page.md)", "no-such-page.md"),
     ("![gone](../benchmarks/results/no-such-figure.png)", "no-such-figure.png"),
@@ -66,6 +68,7 @@ def test_a_broken_link_or_reference_fails_the_build(tmp_path, breakage, message)
     assert r.returncode != 0 and message in r.stdout + r.stderr, r.stdout + r.stderr
 
 
+@pytest.mark.slow
 def test_a_missing_page_fails_the_build(tmp_path):
     docs = _copy(tmp_path)
     (docs / "knots.md").unlink()
@@ -73,6 +76,7 @@ def test_a_missing_page_fails_the_build(tmp_path):
     assert r.returncode != 0 and "knots.md" in r.stdout + r.stderr
 
 
+@pytest.mark.slow
 def test_a_docstring_that_does_not_render_fails_the_build(tmp_path):
     docs = _copy(tmp_path)
     (tmp_path / "probe_docstring.py").write_text(

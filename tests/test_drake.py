@@ -34,6 +34,7 @@ def test_the_plant_is_built_from_the_scene():
         assert limits.position_lower_limits()[0] == -1.0 and limits.position_upper_limits()[0] == 1.0
 
 
+@pytest.mark.slow
 def test_neighbouring_links_never_collide_but_others_do(system):
     inspector = system.scene_graph.model_inspector()
     left, right = system._lace_geoms

@@ -349,6 +349,7 @@ def test_a_condition_index_out_of_range(env, index):
 
 # --- cost -----------------------------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_cost_reports_the_file_it_actually_wrote(tmp_path, capsys, monkeypatch):
     from lacectl.run import evaluation
     from lacectl.task.cost import DemonstrationCost
@@ -409,6 +410,7 @@ def test_every_entry_point_refuses_an_unknown_cost_the_same_way(cost):
             start()
 
 
+@pytest.mark.slow
 def test_an_executor_passed_in_stays_open_and_a_bad_name_is_refused(system):
     """executor_for: the caller's executor is the caller's to close (evaluate leaves it open, to run again on the
     same simulator); a name that is no executor is refused naming it."""

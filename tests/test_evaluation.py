@@ -48,6 +48,7 @@ def serial_results(system, closed):
     return evaluate(closed, N, executor=SerialExecutor(system=system))
 
 
+@pytest.mark.slow
 def test_serial_results(serial_results, system, demo):
     r = serial_results
     assert r.n == N and r.successes() == N and r.executor == "serial"
@@ -58,6 +59,7 @@ def test_serial_results(serial_results, system, demo):
                              "right gripper does not touch the right lace": 1}
 
 
+@pytest.mark.slow
 def test_process_pool_gives_identical_results_and_reuses_workers(serial_results, closed, tmp_path):
     with ProcessExecutor(workers=2, backend="pybullet") as pool:
         r = evaluate(closed, N, executor=pool)
@@ -73,6 +75,7 @@ def test_process_pool_gives_identical_results_and_reuses_workers(serial_results,
     assert len((tmp_path / "r.csv").read_text().splitlines()) == N + 1
 
 
+@pytest.mark.slow
 def test_a_killed_worker_loses_no_results(serial_results, closed, tmp_path):
     pol = closed.policy(1)
     ends = closed.stage_ends(1)
@@ -87,6 +90,7 @@ def test_a_killed_worker_loses_no_results(serial_results, closed, tmp_path):
         assert again.outcomes() == serial_results.outcomes()[:1]
 
 
+@pytest.mark.slow
 def test_ray_gives_identical_results_and_survives_a_killed_actor(serial_results, closed, tmp_path):
     ray = pytest.importorskip("ray")
     ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
@@ -135,6 +139,7 @@ def test_a_worker_killed_before_it_was_ready_is_a_clear_error(closed, monkeypatc
             evaluate(closed, 1, executor=ex)
 
 
+@pytest.mark.slow
 def test_ray_raises_a_worker_build_error_as_itself(closed):
     ray = pytest.importorskip("ray")
     from lacectl import SceneConfig

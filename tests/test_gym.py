@@ -34,10 +34,12 @@ def residual():
     e.close()
 
 
+@pytest.mark.slow
 def test_env_passes_the_gymnasium_checker(env):
     check_env(env.unwrapped, skip_render_check=True)
 
 
+@pytest.mark.slow
 def test_seeding_and_the_demonstration_as_actions(env, demo):
     a, _ = env.reset(seed=7)
     b, _ = env.reset(seed=7)
@@ -73,6 +75,7 @@ def _episode(env, actions):
     return infos
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("mode", ["move", "residual"])
 def test_every_action_in_the_declared_space_runs_bounds_included(backend, mode):
@@ -130,6 +133,7 @@ def test_bad_env_arguments_are_named():
         gymnasium.make("lacectl/Shoe-v0", demonstration="mujoco-closed-loop", action_mode="residual")
 
 
+@pytest.mark.slow
 def test_residual_actions_are_moves_around_the_demonstration(residual):
     """Action 0 replays the demonstration bitwise; +-1 moves each entry by exactly the stated range."""
     demo = lacectl.Demonstration.load("mujoco-open-loop")
@@ -217,6 +221,7 @@ def test_async_vector_env_seeds_each_sub_env_and_builds_each_simulator_once():
         envs.close()
 
 
+@pytest.mark.slow
 def test_stable_baselines3_check_env_passes(residual):
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
     with warnings.catch_warnings():
@@ -238,6 +243,7 @@ def _ppo(seed):
     return model, e
 
 
+@pytest.mark.slow
 def test_a_few_ppo_updates_and_the_agent_evaluated_like_any_policy(tmp_path):
     """2 PPO updates (4 episodes), twice from the same seed: the same weights; the actor exported as an
     AgentPolicy acts as SB3's deterministic predict and runs through evaluate() on held-out conditions."""
@@ -264,6 +270,7 @@ def test_a_few_ppo_updates_and_the_agent_evaluated_like_any_policy(tmp_path):
     e1.close()
 
 
+@pytest.mark.slow
 def test_an_agent_policy_runs_through_evaluate_on_both_backends_as_in_the_env(tmp_path):
     """evaluate() of the exported actor on held-out condition 0 is bitwise the env's episode (MuJoCo), and the
     same policy runs on PyBullet (trained_on is a record, not a backend lock)."""

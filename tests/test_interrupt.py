@@ -98,6 +98,7 @@ def _same_as_uninterrupted(out, uninterrupted, kept, runner_pid):
         assert (e.worker.split("/")[0] == str(runner_pid)) == (e.index not in kept), (e.index, e.worker, kept)
 
 
+@pytest.mark.slow
 def test_ctrl_c_keeps_the_finished_episodes_in_one_line_and_resume_gives_the_uninterrupted_results(
         one_move, uninterrupted, tmp_path, capsys):
     out = tmp_path / "out"
@@ -117,6 +118,7 @@ def test_ctrl_c_keeps_the_finished_episodes_in_one_line_and_resume_gives_the_uni
     _same_as_uninterrupted(out, uninterrupted, kept, os.getpid())
 
 
+@pytest.mark.slow
 def test_sigterm_is_one_line_and_a_journal_is_never_clobbered_or_resumed_by_another_run(one_move, tmp_path, capsys):
     out = tmp_path / "out"
     journal = out / f"{STEM}.episodes.jsonl"
@@ -141,6 +143,7 @@ def test_sigterm_is_one_line_and_a_journal_is_never_clobbered_or_resumed_by_anot
     assert journal.read_bytes() == before
 
 
+@pytest.mark.slow
 def test_a_killed_run_keeps_its_journal_and_a_second_run_on_the_same_out_is_refused(one_move, uninterrupted, tmp_path):
     out = tmp_path / "out"
     journal = out / f"{STEM}.episodes.jsonl"
@@ -200,6 +203,7 @@ def test_result_names_are_unambiguous_and_the_stored_ones_unchanged():
     assert results_name("p", 1, "benchmark3") != results_name("p", 1, "benchmark[:3]")   # a file benchmark3.yaml
 
 
+@pytest.mark.slow
 def test_an_interrupted_dataset_says_what_it_kept_in_one_line(tmp_path):
     out = tmp_path / "d.npz"
     journal = tmp_path / "d.npz.episodes.jsonl"

@@ -300,6 +300,7 @@ def test_make_solver_names_the_known_solvers():
     assert make_solver("qpsolvers", {1: np.eye(2)}, 2).name == "qpsolvers:osqp"
 
 
+@pytest.mark.slow
 def test_the_default_solver_imports_neither_casadi_nor_qpsolvers_nor_the_ais_package():
     code = f"""
 import sys
@@ -344,6 +345,7 @@ def test_aismpc_knows_its_task_and_backend():
         AISMPC(linear_ais(), np.zeros((5, 2)), horizon=3, stage_ends={1: 4})
 
 
+@pytest.mark.slow
 def test_evaluate_runs_aismpc_without_being_told_the_stages():
     import lacectl
     if "pybullet" not in lacectl.available_backends():
@@ -381,6 +383,7 @@ def test_act_returns_the_move_and_the_solve_info():
     assert not hasattr(mpc, "step_info")              # nothing left on the policy for rollout to read back
 
 
+@pytest.mark.slow
 def test_rollout_keeps_what_act_returns_with_each_move_and_a_bare_move_works_too(system, demo, tmp_path):
     """act may return (move, info): rollout keeps each move's info (Trajectory.policy_info, and in the file); a
     policy returning just its Move (the shipped ones but AIS-MPC, and users') gets None, in the same episode."""

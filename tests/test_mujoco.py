@@ -81,6 +81,7 @@ def test_mujoco_warnings_are_reported_as_divergence():
     assert "MuJoCo warning: bad acceleration" in traj.failure
 
 
+@pytest.mark.slow
 def test_same_policy_runs_on_both_backends_by_name():
     """One name changes the physics: the same closed-loop policy and conditions through evaluate."""
     from lacectl.run.evaluation import evaluate
@@ -102,6 +103,7 @@ def test_a_restored_state_continues_bitwise_as_the_run_that_went_on():
         assert np.array_equal(s.observe().y, went_on)
 
 
+@pytest.mark.slow
 def test_one_scene_file_serves_both_backends(tmp_path):
     scene = SceneConfig(backend={"mujoco": {"solref": [0.05, 1.0]}, "pybullet": {"contactBreakingThreshold": 0.01}})
     scene.lace.friction = 0.7
@@ -122,6 +124,7 @@ def test_a_joint_far_past_its_limit_is_a_lace_defect():
         assert s.lace_defect() == "left lace broke its joint limit: a joint at 1.60 rad, limit 1.0 rad"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("cone", ["pyramidal", "elliptic"])
 def test_gripper_lace_forces_are_mujocos_own_contact_forces(cone):
     """The vectorized read of the constraint forces gives what mj_contactForce gives, contact by contact."""

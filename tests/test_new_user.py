@@ -100,6 +100,7 @@ def test_stage_help_names_every_stage():
         assert f"{k} ({spec.name})" in text
 
 
+@pytest.mark.slow
 def test_a_script_piped_into_python_starts_workers(tmp_path):
     """`python - < script.py` (or a tutorial pasted into a pipe): its spawned workers start, as for a file."""
     code = ("from lacectl.run.evaluation import evaluate\n"

@@ -58,6 +58,7 @@ def test_bad_vectors_are_clear_errors(demo, closed):
         ClosedLoopPolicy(np.zeros((1, 2, 5)), [("left", "middle")])
 
 
+@pytest.mark.slow
 def test_closed_loop_demo_commands_the_open_loop_targets_from_nominal(system, demo, closed):
     ends = demo.stage_ends(1)
     a = lacectl.rollout(system, demo.policy(1), None, task=Task(ends))
@@ -68,6 +69,7 @@ def test_closed_loop_demo_commands_the_open_loop_targets_from_nominal(system, de
     assert b.success == {1: True}
 
 
+@pytest.mark.slow
 def test_closed_loop_targets_follow_the_lace_and_open_loop_ones_do_not(system, demo, closed):
     shifted = InitialCondition(np.array([[0, 0.02, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0]]), "left lace +2 cm in y")
     moves = {}

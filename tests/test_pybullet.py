@@ -22,6 +22,7 @@ def test_explicit_damping_past_its_stability_limit_is_a_config_error(field, valu
         lacectl.make_system("pybullet", scene)
 
 
+@pytest.mark.slow
 def test_damping_just_inside_its_limit_runs_a_move():
     scene = SceneConfig()
     scene.sim.timestep = 0.00125      # kd_rot dt / I = 1.81: inside the limit, and the move settles
@@ -30,6 +31,7 @@ def test_damping_just_inside_its_limit_runs_a_move():
     assert res.settled and not res.diverged
 
 
+@pytest.mark.slow
 def test_engine_extras_reach_bullet():
     scene = SceneConfig(backend={"pybullet": {"contactBreakingThreshold": 0.02}})
     with lacectl.make_system("pybullet", scene) as s:
@@ -38,6 +40,7 @@ def test_engine_extras_reach_bullet():
         assert params["numSolverIterations"] == scene.sim.solver_iterations
 
 
+@pytest.mark.slow
 def test_the_settings_and_their_defaults_are_declared_in_one_dataclass():
     """PyBulletSettings: Bullet's own default (None, not passed) for all but the 5 mm contact-breaking threshold;
     a whole number given as 3.0 reaches Bullet as the int it takes."""
@@ -83,6 +86,7 @@ def test_a_timestep_that_does_not_divide_the_control_update_is_a_config_error():
     lacectl.make_system("pybullet", scene).close()
 
 
+@pytest.mark.slow
 def test_joint_angles_from_link_frames_are_bullets_joint_positions_a_step_behind():
     """Bullet's link frames lag its joint positions q by one step, at q - qdot dt: the divergence
     check's screen on q relies on it."""
@@ -121,6 +125,7 @@ def test_a_joint_far_past_its_limit_is_a_lace_defect():
         assert s.lace_defect() == "right lace broke its joint limit: a joint at 1.60 rad, limit 1.0 rad"
 
 
+@pytest.mark.slow
 def test_a_branch_point_lasts_until_the_next_reset():
     """reset() builds a new Bullet client once the world has run, so older states are gone."""
     with lacectl.make_system("pybullet") as s:

@@ -270,6 +270,7 @@ def _lace_mask(img, color):
     return (img[..., main] > 60) & np.all(img[..., others] < 0.55 * img[..., [main]], axis=-1)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(BROWSER is None, reason="no Chromium on this machine (apt-get install chromium; .ci/run "
                                             "installs it where apt-get is available)")
 def test_it_plays_to_the_end_in_a_real_browser(stage1, page, tmp_path):
@@ -318,6 +319,7 @@ INJECTED = """[...document.querySelectorAll('img, iframe, object, embed'), ...[.
           .filter(e => !['B', 'SPAN', 'BR'].includes(e.tagName)).map(e => e.tagName + ' in the overlay'))"""
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(BROWSER is None, reason="no Chromium on this machine (apt-get install chromium)")
 def test_a_file_with_script_in_every_string_runs_nothing_in_a_real_browser(hostile, tmp_path):
     page = export_replay(hostile, tmp_path / "hostile.html")

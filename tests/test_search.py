@@ -103,6 +103,7 @@ def test_bad_checkpoints_are_clear_errors(tmp_path):
         _search(sigma0=-1)
 
 
+@pytest.mark.slow
 def test_a_tiny_real_search_runs_end_to_end_through_the_process_pool(tmp_path):
     lines = []
     with ProcessExecutor(workers=2, backend="pybullet") as pool:

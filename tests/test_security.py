@@ -271,6 +271,7 @@ def test_a_scene_with_a_python_tag(tmp_path, marker):
              r"scene .*scene.yaml: could not determine a constructor for the tag")
 
 
+@pytest.mark.slow
 def test_yaml_aliases_that_expand_to_billions_of_values(tmp_path):
     """A 'billion laughs': nine levels of ten aliases each, a few hundred bytes that expand to 10**9 values."""
     from lacectl.task.conditions import load_condition_set
@@ -304,6 +305,7 @@ def test_yaml_is_read_with_libyaml_where_installed_and_reads_as_the_python_loade
         assert files.read_yaml(path, "file") == yaml.load(text, Loader=files.PyYamlLoader), path
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("text, message", [
     ("a: *nope\n", "found undefined alias 'nope'"),
     ("name: cut\nconditions:\n  - [[0.01, 0.0,", "at line 3, column 17: while parsing a flow node: expected the node"),

@@ -43,6 +43,7 @@ def test_reward_is_minus_the_cost_and_worst_where_the_state_blew_up():
     assert Task({1: 2}).reward(y, 1) == 0.0
 
 
+@pytest.mark.slow
 def test_every_failure_is_kept_in_order(system):
     """A run that misses stage 1 and then fails again reports both, the first one first."""
     class MissThenNaN:
@@ -60,6 +61,7 @@ def test_every_failure_is_kept_in_order(system):
     assert traj.failure == "; ".join(traj.failures) and not traj.succeeded
 
 
+@pytest.mark.slow
 def test_the_loop_refuses_a_step_after_the_end(system):
     loop = EpisodeLoop(system, Task(moves=1))
     loop.start()
@@ -69,6 +71,7 @@ def test_the_loop_refuses_a_step_after_the_end(system):
         loop.step(AWAY)
 
 
+@pytest.mark.slow
 def test_the_gymnasium_env_runs_the_same_loop_as_rollout(system, demo):
     """The same moves through the env and through rollout() give bitwise the same observations and verdicts."""
     env = gymnasium.make("lacectl/Shoe-v0", stage=1).unwrapped
@@ -94,6 +97,7 @@ def test_the_backend_comes_from_what_the_data_record():
         agreed_backend(None, executor="mujoco", cost="pybullet")
 
 
+@pytest.mark.slow
 def test_evaluate_refuses_a_demonstration_recorded_on_another_backend(system):
     mujoco_demo = Demonstration.load("mujoco-open-loop")
     with pytest.raises(BackendMismatchError, match="mujoco"):
@@ -156,6 +160,7 @@ def test_the_first_throw_is_judged_by_linking_near_the_shoe(system):
     assert Task.settle(2) > 0 and Task.settle(1) == 0
 
 
+@pytest.mark.slow
 def test_a_stage_that_settles_is_judged_after_the_hold(system):
     """The grippers hold still before stage 2 is judged: the episode's last observation is after the hold."""
     traj = rollout(system, OpenLoopPolicy([AWAY]), None, task=Task({2: 1}))

@@ -4,6 +4,7 @@ import json
 import re
 
 import numpy as np
+import pytest
 
 from lacectl.run.evaluation import EpisodeResult, Results
 from lacectl.text import html_text, md_cell, md_text, plot_text, script_json
@@ -96,6 +97,7 @@ def test_every_figure_takes_labels_as_text(tmp_path):
     plot_predicted_vs_true(d, tmp_path / "p.png", title=label)
 
 
+@pytest.mark.slow
 def test_a_move_name_from_a_file_cannot_drive_the_terminal(tmp_path, capsys):
     """`lacectl demo` prints each move's name: escape sequences and line breaks in it show as text, not as
     commands to the terminal (a colour, a cleared screen, a line that looks like lacectl's own)."""

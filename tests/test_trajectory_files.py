@@ -171,6 +171,7 @@ def test_demo_save_then_load(tmp_path, capsys):
     assert traj.success == {1: True} and len(traj.frames) > 10 * len(traj.moves)
 
 
+@pytest.mark.slow
 def test_benchmark_keep_writes_every_episode(tmp_path, capsys):
     assert main(["benchmark", "--backend", "mujoco", "--policy", "open-loop", "--conditions", "2",
                  "--executor", "serial", "--out", str(tmp_path), "--keep"]) == 0

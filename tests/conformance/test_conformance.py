@@ -6,6 +6,8 @@ import pytest
 from lacectl.conformance import CHECKS, BackendUnderTest, ConformanceError, check_backend
 from lacectl.sim.system import ShoeSystem
 
+pytestmark = pytest.mark.slow       # every check on every engine: minutes
+
 
 @pytest.mark.parametrize("check", list(CHECKS))
 def test_conformance(subject, check):
