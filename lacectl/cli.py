@@ -234,14 +234,14 @@ def cmd_search(args) -> int:
         search = CMAPolicySearch(args.policy, stage=args.stage, samples=args.samples,
                                  conditions=args.fixed_conditions, failure_penalty=args.penalty, executor=ex,
                                  config=config, out=args.out)
-        _search(search, args, config)
+        _search(search, args)
     out = Path(args.out)
     print(f"wrote {out / 'best.yaml'}, {out / 'mean.yaml'}, {out / 'history.csv'}, {out / 'convergence.png'}\n"
           f"judge it on the benchmark: lacectl benchmark --policy {out / 'best.yaml'} {out / 'mean.yaml'}")
     return 0
 
 
-def _search(search, args, config) -> None:
+def _search(search, args) -> None:
     """Run `search` with a progress bar over its generations."""
     print(f"CMA-ES on {search.demo.name} ({search.policy.kind}, {search.policy.vector.size} parameters), "
           f"stage {args.stage}, {args.samples if args.fixed_conditions is None else args.fixed_conditions} "
@@ -253,7 +253,7 @@ def _search(search, args, config) -> None:
         if line.startswith("stopped"):
             bar.close()
         else:
-            bar(len(search.history), config.generations, search.best_f)
+            bar(len(search.history), search.config.generations, search.best_f)
         bar.write(line)
     search.run(resume=args.resume, progress=report)
 

@@ -230,7 +230,7 @@ class CMAPolicySearch(CMASearch):
         conds = self.conditions_for(generation)
         jobs = [Job(i * len(conds) + j, self.policy.with_vector(x), c, self.task)
                 for i, x in enumerate(X) for j, c in enumerate(conds)]
-        results = run_jobs(self.executor, jobs, self.cost)
+        results = run_jobs(self._running_on, jobs, self.cost)
         cost = np.array([r.total_cost for r in results]).reshape(len(X), len(conds))
         ok = np.array([r.succeeded for r in results]).reshape(len(X), len(conds))
         f = (cost + self.failure_penalty * ~ok).mean(axis=1)
@@ -246,12 +246,8 @@ class CMAPolicySearch(CMASearch):
                                      f"{len(self.history)} generations, {evals} episodes, seed {self.config.seed}.")
 
     def run(self, resume: bool = False, progress=print) -> "CMAPolicySearch":
-        given = self.executor
-        try:
-            with executor_for(given, self.backend) as self.executor:
-                super().run(resume, progress)
-        finally:
-            self.executor = given
+        with executor_for(self.executor, self.backend) as self._running_on:
+            super().run(resume, progress)
         if self.out is not None and self.history:
             for which in ("best", "mean"):
                 self.best_demonstration(which).save(self.out / f"{which}.yaml")
