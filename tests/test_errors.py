@@ -411,15 +411,22 @@ def test_every_entry_point_refuses_an_unknown_cost_the_same_way(cost):
 
 
 @pytest.mark.slow
-def test_an_executor_passed_in_stays_open_and_a_bad_name_is_refused(system):
+def test_an_executor_passed_in_stays_open_and_a_bad_name_is_refused(system, monkeypatch):
     """executor_for: the caller's executor is the caller's to close (evaluate leaves it open, to run again on the
-    same simulator); a name that is no executor is refused naming it."""
+    same simulator), one opened by name is closed when the run ends, an error included; a name that is no
+    executor is refused naming it. Each close is counted on the real SerialExecutor."""
     from lacectl.run.evaluation import evaluate
     from lacectl.run.executors import SerialExecutor, executor_for
+    closed = []
+    monkeypatch.setattr(SerialExecutor, "close", lambda self: closed.append(self))
     ex = SerialExecutor(system=system)
     first = evaluate("closed-loop", 1, executor=ex)
     again = evaluate("closed-loop", 1, executor=ex)
-    assert again.outcomes() == first.outcomes()
+    assert again.outcomes() == first.outcomes() and closed == []
+    with pytest.raises(ZeroDivisionError):
+        with executor_for("serial", "pybullet") as named:
+            1 / 0
+    assert closed == [named]
     with pytest.raises(ConfigError, match="executor = 'threads'"):
         with executor_for("threads", "pybullet"):
             pass
