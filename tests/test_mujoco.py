@@ -44,6 +44,9 @@ def test_adjacent_links_never_collide_but_others_do():
     ({"timestep": 0}, r"scene.backend.mujoco.timestep = 0: must be > 0"),
     ({"timestep": 0.003}, "whole number of timesteps"),
     ({"solref": [0.004, 1.0]}, "time constant must be >= 2 x timestep"),
+    ({"limit_solref": [0.005, 1.0]}, r"scene.backend.mujoco.limit_solref = \[0.005, 1.0\]: the time constant must be "
+                                     r">= 2 x timestep = 0.01"),
+    ({"jacobian": "banded"}, "scene.backend.mujoco.jacobian = 'banded': expected one of 'dense', 'sparse', 'auto'"),
     ({"solref": [0.02]}, r"scene.backend.mujoco.solref = \[0.02\]: expected 2 numbers, got 1"),
     # refused by the one reader, naming key and value, where MuJoCo's XML parser or compiler took them before
     ({"cone": "round"}, "scene.backend.mujoco.cone = 'round': expected one of 'pyramidal', 'elliptic'"),
@@ -66,7 +69,8 @@ def test_the_settings_and_their_defaults_are_declared_in_one_dataclass():
     assert dataclasses.asdict(MuJoCoSettings()) == {
         "timestep": 0.005, "integrator": "implicitfast", "cone": "pyramidal", "impratio": 1.0, "solver": "Newton",
         "tolerance": 1e-8, "solref": (0.02, 1.0), "solimp": (0.9, 0.95, 0.001), "margin": 0.0, "condim": 3,
-        "armature": 1e-4, "finger_kp": 4000.0, "finger_kd": 5.0}
+        "armature": 1e-4, "limit_solref": (0.01, 1.0), "limit_solimp": (0.99, 0.999, 0.001), "jacobian": "dense",
+        "finger_kp": 4000.0, "finger_kd": 5.0}
     eng = engine_settings(SceneConfig(backend={"mujoco": {"solref": [0.05, 1.0], "timestep": None}}))
     assert eng == MuJoCoSettings(solref=(0.05, 1.0), timestep=0.001)
     assert engine_settings(SceneConfig(backend={"mujoco": None})) == MuJoCoSettings()
@@ -144,3 +148,58 @@ def test_gripper_lace_forces_are_mujocos_own_contact_forces(cone):
     with lacectl.make_system("mujoco", scene) as s:
         lacectl.run_demonstration(s, "mujoco-open-loop", stage=1, callback=compare)
     assert max(seen) > 1.0         # the grippers did press on the laces
+
+
+LIFT = [Move.from_arms([0.0, 0.05, -0.02, 0], [0.0, -0.05, -0.02, 0]), Move.from_arms([0, 0, 0.08, 0], [0, 0, 0.08, 0])]
+
+
+def _moves(scene, moves, by_hand, condition=1):
+    """Reset to benchmark condition `condition`, run `moves`; each move's result and the final observation y. By hand:
+    a callback makes the control flow run every update itself, where without one MuJoCo runs windows of them."""
+    with lacectl.make_system("mujoco", scene) as s:
+        s.reset(lacectl.load_condition_set("benchmark")[condition])
+        results = [s.move(m, callback=(lambda system: None) if by_hand else None) for m in moves]
+        return results, s.observe().y, s.sim_time()
+
+
+def _same_runs(scene, moves):
+    (fast, y_fast, t_fast), (slow, y_slow, t_slow) = _moves(scene, moves, False), _moves(scene, moves, True)
+    assert np.array_equal(y_fast, y_slow) and t_fast == t_slow
+    for a, b in zip(fast, slow):
+        assert (a.settled, a.diverged, a.reason, a.duration, a.max_contacts) == (
+            b.settled, b.diverged, b.reason, b.duration, b.max_contacts)
+        assert a.max_grip_force == pytest.approx(b.max_grip_force, rel=1e-9, abs=1e-9)   # summed in another order
+        assert a.max_joint_excess == b.max_joint_excess
+    return fast
+
+
+def test_a_move_run_in_windows_is_bitwise_the_move_run_update_by_update():
+    """The lift: the fingers reach the laces and settle; windows of updates in MuJoCo end where the control flow,
+    update by update, ends, with the same state, contacts, forces and joint excess."""
+    fast = _same_runs(SceneConfig(), LIFT)
+    assert all(r.settled for r in fast) and max(r.max_grip_force for r in fast) > 0
+
+
+def test_a_window_the_screen_would_stop_is_replayed_and_judged_update_by_update():
+    """sim.max_speed at 0.05 m/s: the grippers' own travel (0.1 m/s) trips the divergence screen inside a window; the
+    run ends at the same update, for the same reason, as update by update."""
+    scene = SceneConfig()
+    scene.sim.max_speed = 0.05
+    fast = _same_runs(scene, LIFT[:1])
+    assert fast[0].diverged and "diverged: speed" in fast[0].reason
+
+
+def test_a_window_whose_contact_sensor_is_full_is_judged_update_by_update(monkeypatch):
+    """With one contact point per gripper-lace sensor, every window where a gripper touches a lace at two is replayed
+    and judged by the control flow: the same forces and state as update by update."""
+    import lacectl_mujoco.system as backend
+    monkeypatch.setattr(backend, "PAIR_CONTACTS", 1)
+    fast = _same_runs(SceneConfig(), LIFT)
+    assert max(r.max_grip_force for r in fast) > 0
+
+
+def test_a_mujoco_warning_in_a_window_ends_the_run_where_update_by_update_does():
+    scene = SceneConfig()
+    scene.controller.kp, scene.controller.force_limit = 1e10, 1e14
+    fast = _same_runs(scene, LIFT[:1])
+    assert fast[0].diverged and "MuJoCo warning" in fast[0].reason

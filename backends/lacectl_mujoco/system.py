@@ -6,8 +6,12 @@ other pair collides. Each lace's anchor link is a mocap body, so an initial
 condition moves it without touching the model. Grippers are floating bodies on
 three slides and three hinges; the thesis's spatial PID is MuJoCo's own PD
 actuators on those joints (integrated implicitly, see docs/scene-model.md), its
-small integral term and the setpoint generator run in Python every
-`controller.update_period`, so the physics runs `nstep` steps at a time in C.
+small integral term MuJoCo's own `mujoco.pid` actuator plugin beside them; only
+the setpoint generator runs in Python, every `controller.update_period`. Without
+a callback a move runs in windows of updates (run_updates): the physics steps in
+C while every check of the control flow is read afterwards from sensors, the
+same values update by update; a window with anything the checks would stop on is
+replayed and handed to the control flow to judge one update at a time.
 
 The model is compiled once; reset() (the control flow is ShoeSystem's) restores
 it with mj_resetData, which is exact, and never rebuilds. Engine settings live in the scene's
@@ -33,6 +37,7 @@ from lacectl.sim.lace_geometry import angles_towards, hanging_angles  # noqa: E4
 from lacectl.sim import palette  # noqa: E402
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo  # noqa: E402
 NAMES = ("left", "right")
+WINDOW = 64     # control updates a window runs in MuJoCo before its checks are read (run_updates)
 
 
 @dataclass(frozen=True)
@@ -46,6 +51,8 @@ class MuJoCoSettings:
     impratio: float = number(1.0, 0, 1000.0, lo_open=True,
                              doc="friction-to-normal impedance ratio (elliptic cones): higher slips less")
     solver: str = choice("Newton", ("PGS", "CG", "Newton"))
+    jacobian: str = choice("dense", ("dense", "sparse", "auto"),
+                           doc="the constraint Jacobian's layout; the same physics, dense about 1.8x faster here")
     tolerance: float = number(1e-8, 0, 1.0, doc="the solver stops once its cost improves less (0: never early)")
     solref: tuple = numbers((0.02, 1.0), 2, 0, 10.0, lo_open=True,
                             doc="contact time constant [s], at least 2 x timestep, and damping ratio (MuJoCo's)")
@@ -53,6 +60,10 @@ class MuJoCoSettings:
     margin: float = number(0.0, 0, REACH, doc="m")
     condim: int = choice(3, (1, 3, 4, 6), doc="contact dimensions: frictionless, sliding, + torsional, + rolling")
     armature: float = number(1e-4, 0, MAX_MASS, doc="kg m^2 on each lace hinge")
+    limit_solref: tuple = numbers((0.01, 1.0), 2, 0, 10.0, lo_open=True,
+                                  doc="the lace joint limits' time constant [s], at least 2 x timestep, and damping "
+                                      "ratio: stiffer than contacts, so a pulled lace stays near its limits")
+    limit_solimp: tuple = numbers((0.99, 0.999, 0.001), 3, 0, 1.0, doc="the lace joint limits' dmin, dmax, width [rad]")
     finger_kp: float = number(4000.0, 0, MAX_GAIN, doc="N/m, the original's finger PD")
     finger_kd: float = number(5.0, 0, MAX_GAIN, doc="N s/m")
 
@@ -65,13 +76,14 @@ WARNINGS = {mujoco.mjtWarning.mjWARN_BADQACC: "bad acceleration (unstable)",
 
 def engine_settings(scene) -> MuJoCoSettings:
     """The scene's MuJoCo settings (lacectl.sim.scene.backend_settings), the timestep resolved; a ConfigError for a
-    contact time constant under two timesteps (where MuJoCo would quietly raise it to that)."""
+    contact or joint-limit time constant under two timesteps (where MuJoCo would quietly raise it to that)."""
     eng = backend_settings(scene, "mujoco", MuJoCoSettings)
     if eng.timestep is None:
         eng = dataclasses.replace(eng, timestep=scene.sim.timestep)
-    if eng.solref[0] < 2 * eng.timestep:
-        raise ConfigError(f"scene.backend.mujoco.solref = {list(eng.solref)!r}: the time constant must be "
-                          f">= 2 x timestep = {2 * eng.timestep}")
+    for name in ("solref", "limit_solref"):
+        if getattr(eng, name)[0] < 2 * eng.timestep:
+            raise ConfigError(f"scene.backend.mujoco.{name} = {list(getattr(eng, name))!r}: the time constant must "
+                              f"be >= 2 x timestep = {2 * eng.timestep}")
     return eng
 
 
@@ -106,7 +118,8 @@ def scene_xml(scene, eng: MuJoCoSettings) -> str:
     static = 'contype="2" conaffinity="0"'
     moving = 'contype="1" conaffinity="3"'
     L, r = la.link_lengths, la.radius
-    rng = f'range="{-la.joint_limit:.10g} {la.joint_limit:.10g}"' if la.joint_limit < math.pi else 'limited="false"'
+    rng = (f'range="{-la.joint_limit:.10g} {la.joint_limit:.10g}" solreflimit="{_v(eng.limit_solref)}" '
+           f'solimplimit="{_v(eng.limit_solimp)}"' if la.joint_limit < math.pi else 'limited="false"')
 
     def lace(side, name, rgba):
         R = _anchor_rotation(side)
@@ -159,7 +172,7 @@ def scene_xml(scene, eng: MuJoCoSettings) -> str:
         return (f'<general joint="{joint}" gainprm="{kp:.10g}" biastype="affine" biasprm="0 {-kp:.10g} {-kd:.10g}" '
                 f'forcelimited="true" forcerange="{-limit:.10g} {limit:.10g}"/>')
 
-    actuators = ""
+    actuators, pid = "", ""
     for name in NAMES:
         for ax in "xyz":
             actuators += servo(f"{name}_p{ax}", c.kp, c.kd, c.force_limit)
@@ -167,9 +180,15 @@ def scene_xml(scene, eng: MuJoCoSettings) -> str:
             actuators += servo(f"{name}_r{ax}", c.kp_rot, c.kd_rot, c.torque_limit)
         for k in (0, 1):
             actuators += servo(f"{name}_finger{k}", eng.finger_kp, eng.finger_kd, c.finger_force_limit)
+    for name, kind, ax in integral_joints(c):      # the PID's integral term: ki * the integral of (target - q)
+        ki = c.ki if kind == "p" else c.ki_rot
+        pid += f'<instance name="{name}_i{kind}{ax}"><config key="ki" value="{ki:.10g}"/></instance>'
+        actuators += (f'<plugin joint="{name}_{kind}{ax}" plugin="mujoco.pid" instance="{name}_i{kind}{ax}" '
+                      f'actdim="1"/>')
+    extension = f'<extension><plugin plugin="mujoco.pid">{pid}</plugin></extension>' if pid else ""
     gpos = (g.left_position, g.right_position)
     grpy = (g.left_rpy, g.right_rpy)
-    solver = f'solver="{eng.solver}" iterations="{scene.sim.solver_iterations}"'
+    solver = f'solver="{eng.solver}" iterations="{scene.sim.solver_iterations}" jacobian="{eng.jacobian}"'
     connector = f'friction="{co.friction:.10g} 0.005 0.0001" rgba="{_v(palette.CONNECTOR)}" {static}'
     return f"""<mujoco model="lacectl-shoe">
   <compiler angle="radian" autolimits="true"/>
@@ -194,7 +213,33 @@ def scene_xml(scene, eng: MuJoCoSettings) -> str:
   </worldbody>
   <contact>{''.join(f'<exclude body1="{n}_finger0" body2="{n}_finger1"/>' for n in NAMES)}</contact>
   <actuator>{actuators}</actuator>
+  {extension}
+  <sensor>{sensors(scene)}</sensor>
 </mujoco>"""
+
+
+def integral_joints(controller):
+    """(arm, 'p' or 'r', axis) of each gripper joint with an integral term: the plugin actuators, in ctrl order."""
+    return [(name, kind, ax) for name in NAMES for kind, ki in (("p", controller.ki), ("r", controller.ki_rot))
+            if ki for ax in "xyz"]
+
+
+# contact points per gripper-lace pair the window's sensors report (a window with more is judged update by update)
+PAIR_CONTACTS = 16
+
+
+def sensors(scene) -> str:
+    """What a window of updates reads per update, computed by MuJoCo in each step, in this order: the number of
+    contacts; per [gripper, lace] pair its first PAIR_CONTACTS contacts (found, then the force in the contact
+    frame, normal first); the position of every body that moves."""
+    out = '<contact name="contacts" data="found" num="1"/>'
+    for g in NAMES:
+        for lace in NAMES:
+            out += (f'<contact name="{g}_{lace}" subtree1="{g}_gripper" subtree2="{lace}_lace0" data="found force" '
+                    f'reduce="none" num="{PAIR_CONTACTS}"/>')
+    bodies = [f"{s}_lace{i}" for s in NAMES for i in range(1, len(scene.lace.link_lengths))]
+    bodies += [f"{s}_{part}" for s in NAMES for part in ("gripper", "finger0", "finger1")]
+    return out + "".join(f'<framepos name="x_{b}" objtype="xbody" objname="{b}"/>' for b in bodies)
 
 
 def _offscreen_renderer(model, width, height):
@@ -252,8 +297,20 @@ class MuJoCoShoeSystem(ShoeSystem):
             self._body_names[grippers[side]] = f"{s} gripper"
             for i, b in enumerate(self._lace_bodies[side]):
                 self._body_names[b] = f"{s} lace link {i}"
-        c = self.scene.controller
-        self._ki_over_kp = [c.ki / c.kp if c.kp else 0.0] * 3 + [c.ki_rot / c.kp_rot if c.kp_rot else 0.0] * 3
+        # ctrl per arm: px py pz rx ry rz finger0 finger1 (the PD servos), then the integral terms' targets
+        # per integral term, the servo ctrl whose target it shares (-1: a rotation, target 0)
+        self._integral_src = [8 * NAMES.index(n) + "xyz".index(ax) if kind == "p" else -1
+                              for n, kind, ax in integral_joints(self.scene.controller)]
+        self._all_lace_dof = np.concatenate(self._lace_dof)
+        adr = lambda n: int(m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, n)])  # noqa: E731
+        pairs = [adr(f"{g}_{lace}") for g in NAMES for lace in NAMES]
+        self._sensor_pairs = np.array(pairs)[:, None] + 4 * np.arange(PAIR_CONTACTS)     # (4, PAIR_CONTACTS)
+        first = adr(f"x_{NAMES[0]}_lace1")
+        self._sensor_x = slice(first, m.nsensordata)
+        self._moving_bodies = np.array([m.sensor_objid[i] for i in range(m.nsensor) if m.sensor_adr[i] >= first])
+        self._window_rows = (np.empty((WINDOW, m.nsensordata)), np.empty((WINDOW, m.nq)))
+        self._bad_acc = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC]     # read at every update of a window
+        self._window_state = np.empty(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_INTEGRATION))
         # geom -> 1 + 2 * part + side: part 0 gripper, 1 lace; 0 for shoe and connector
         owner = np.zeros(m.ngeom, dtype=int)
         for gi in range(m.ngeom):
@@ -304,22 +361,26 @@ class MuJoCoShoeSystem(ShoeSystem):
         return 0.0 if limit >= math.pi else max(0.0, float(np.abs(self.data.qpos[self._all_lace_qpos]).max()) - limit)
 
     def scale_lace_velocities(self, factor):
-        for dofs in self._lace_dof:
-            self.data.qvel[dofs] *= factor
+        self.data.qvel[self._all_lace_dof] *= factor
 
     def place_grippers(self):
         w = self.scene.gripper.start_width
         for arm in (0, 1):
             self.data.qpos[self._finger_qpos[arm]] = 0.5 * w
-        self.integrals = [[0.0] * 6, [0.0] * 6]
-        self._apply_controls(integrate=False)
+        self.data.act[:] = 0.0          # the integral terms
+        self.apply_setpoints()
         mujoco.mj_forward(self.model, self.data)
 
     def begin_run(self):
         self._last_x = self.data.xpos.copy()
 
     def apply_setpoints(self):
-        self._apply_controls()
+        """Setpoints into the PD servos' targets, then the integral terms' (the same target; 0 for rotations).
+        Plain floats: it runs every update, where numpy's per-call overhead would show."""
+        (a, b), (sa, sb) = (sp.current for sp in self.setpoints), self._start
+        t = [a[0] - sa[0], a[1] - sa[1], a[2] - sa[2], 0.0, 0.0, 0.0, 0.5 * a[3], 0.5 * a[3],
+             b[0] - sb[0], b[1] - sb[1], b[2] - sb[2], 0.0, 0.0, 0.0, 0.5 * b[3], 0.5 * b[3]]
+        self.data.ctrl[:] = t + [t[i] if i >= 0 else 0.0 for i in self._integral_src]
 
     def advance(self, steps):
         mujoco.mj_step(self.model, self.data, nstep=steps)
@@ -332,21 +393,112 @@ class MuJoCoShoeSystem(ShoeSystem):
     def divergence_screen(self, interval):
         return self._runaway(interval)
 
-    def _apply_controls(self, integrate=True):
-        """Setpoints into the PD actuators' targets, plus the PID's integral term as a target offset.
-        Plain floats: it runs every update, where numpy's per-call overhead would show."""
-        qpos, period, gain = self.data.qpos, self.scene.controller.update_period, self._ki_over_kp
-        ctrl = []
-        for arm, sp in enumerate(self.setpoints):
-            cur, start, acc = sp.current, self._start[arm], self.integrals[arm]
-            target = [cur[0] - start[0], cur[1] - start[1], cur[2] - start[2]]
-            if integrate:
-                q = [float(qpos[i]) for i in self._grip_qpos[arm]]
-                for k in range(6):   # rotations are held at 0
-                    acc[k] += ((target[k] if k < 3 else 0.0) - q[k]) * period
-            ctrl += [target[k] + acc[k] * gain[k] for k in range(3)]
-            ctrl += [acc[k] * gain[k] for k in range(3, 6)] + [0.5 * cur[3]] * 2
-        self.data.ctrl[:] = ctrl     # per arm: px py pz rx ry rz finger0 finger1
+    def run_updates(self, run, k):
+        """Up to WINDOW control updates from `k` in MuJoCo: per update the setpoints, the servos' targets, the
+        damping and the settle check as the control flow has them, and mj_step; the sensors and joint positions each
+        update's checks read are kept, and read afterwards in one pass (_first_to_judge) for what update() reads
+        one at a time: the contacts, the divergence screen, gripper-lace forces, joint excess. Where the screen
+        would fire (a body too fast, a state not finite, a MuJoCo warning) or a sensor is full, the window is run
+        again from its start up to that update, bitwise as before, and the control flow judges it."""
+        d = self.data
+        if self._warned() or (k and self._first_to_judge(d.sensordata[None], d.qpos[None], run.interval, k) == 0):
+            return None, k, 1               # what this update reads was computed before the window
+        n = min(WINDOW, run.updates - k)
+        mujoco.mj_getState(self.model, d, self._window_state, self._spec)
+        start = (self._time, [sp.state() for sp in self.setpoints])
+        rows, settled = self._window(run, k, n)
+        S, Q = (a[:rows] for a in self._window_rows)
+        first = max(k, 1)                   # the update row 0 is of
+        bad = self._first_to_judge(S, Q, run.interval, k)
+        self._take_peaks(run.res, S[:bad], Q[:bad])
+        if bad == rows:
+            return (run.end(self.divergence(), settled=True), first + rows, 0) if settled else (None, k + n, 0)
+        warned = self._warned()
+        self._replay(run, k, first + bad, start)
+        return None, first + bad, (n - (first + bad - k)) if warned else 1
+
+    def _window(self, run, k, n) -> tuple[int, bool]:
+        """Updates k to k + n - 1, each as update() and advance() but for the checks, whose inputs are kept as rows
+        (sensors, joint positions); ends early where the run settles (that update's checks kept) or MuJoCo warns of
+        a bad acceleration. Returns the rows kept and whether it settled."""
+        d, m, sps, (S, Q) = self.data, self.model, self.setpoints, self._window_rows
+        rows, moving, bad_acc = 0, True, self._bad_acc
+        for u in range(k, k + n):
+            if moving:
+                for sp in sps:
+                    sp.update()
+                self.apply_setpoints()
+                moving = not (sps[0].reached and sps[1].reached)
+            if run.damp:
+                self.scale_lace_velocities(run.damping)
+            if u:
+                S[rows], Q[rows] = d.sensordata, d.qpos
+                rows += 1
+                if run.stop_when_settled and not moving and self.settled(run):
+                    return rows, True
+            steps = run.steps_at(u)
+            mujoco.mj_step(m, d, nstep=steps)
+            self._time += steps * self.dt
+            if bad_acc.number:
+                break                       # never step on from a blown-up state: MuJoCo may not survive it
+        return rows, False
+
+    def _replay(self, run, k, until, start) -> None:
+        """Back to the window's start (`start`: time and setpoints; the engine's state saved) and through updates
+        k to until - 1 again, bitwise as the first time: the state the control flow judges update `until` in."""
+        d = self.data
+        mujoco.mj_setState(self.model, d, self._window_state, self._spec)
+        for w in WARNINGS:
+            d.warning[w].number = 0         # none when the window began (checked on entry)
+        self._time = start[0]
+        for sp, st in zip(self.setpoints, start[1]):
+            sp.set_state(st)
+        for u in range(k, until):
+            for sp in self.setpoints:
+                sp.update()
+            self.apply_setpoints()
+            if run.damp:
+                self.scale_lace_velocities(run.damping)
+            steps = run.steps_at(u)
+            mujoco.mj_step(self.model, d, nstep=steps)
+            self._time += steps * self.dt
+
+    def _warned(self) -> bool:
+        return any(self.data.warning[w].number for w in WARNINGS)
+
+    def _first_to_judge(self, S, Q, interval, k) -> int:
+        """The first of these updates' rows (sensors S, joint positions Q) whose checks the control flow must make
+        itself: a body faster than sim.max_speed (or not finite) against the row before (the first against the
+        positions at the last check), a gripper-lace pair with more contacts than its sensor holds; where MuJoCo
+        has warned, the first update whose step came in the window (the rest are judged one by one). len(S) if
+        none."""
+        rows = len(S)
+        if not rows:
+            return 0
+        if self._warned():
+            return 0 if k == 0 else min(1, rows)
+        x = S[:, self._sensor_x].reshape(rows, -1, 3)
+        last = self._last_x[self._moving_bodies][None]
+        dx = np.diff(np.concatenate([last, x]), axis=0)
+        worst = np.einsum("kij,kij->ki", dx, dx).max(axis=1)
+        full = S[:, self._sensor_pairs[:, 0]].max(axis=1) > PAIR_CONTACTS
+        bad = ~(worst < (self.scene.sim.max_speed * interval) ** 2) | full
+        return int(np.argmax(bad)) if bad.any() else rows
+
+    def _take_peaks(self, res, S, Q) -> None:
+        """The contacts, gripper-lace force and joint excess of these updates' rows into the run's peaks, as
+        update() takes them one by one."""
+        if not len(S):
+            return
+        res.max_contacts = max(res.max_contacts, int(S[:, 0].max()))
+        force = S[:, self._sensor_pairs + 1].sum(axis=2)            # (rows, 4): normal forces summed per pair
+        res.max_grip_force = max(res.max_grip_force, float(np.fmax.reduce(np.fmax.reduce(force, axis=1))))
+        limit = self.scene.lace.joint_limit
+        if limit < math.pi:
+            excess = np.fmax(np.abs(Q[:, self._all_lace_qpos]).max(axis=1) - limit, 0.0)
+            res.max_joint_excess = max(res.max_joint_excess, float(np.fmax.reduce(excess)))
+        self._last_x = self._last_x.copy()
+        self._last_x[self._moving_bodies] = S[-1, self._sensor_x].reshape(-1, 3)
 
     def _runaway(self, interval: float) -> str:
         """Every update, cheaply: watched bodies' average speed over the last `interval` s below
@@ -428,16 +580,15 @@ class MuJoCoShoeSystem(ShoeSystem):
         so a restore continues bitwise as the run that went on from here."""
         state = np.empty(mujoco.mj_stateSize(self.model, self._spec))
         mujoco.mj_getState(self.model, self.data, state, self._spec)
-        return (state, self._time, [sp.state() for sp in self.setpoints], [list(i) for i in self.integrals])
+        return (state, self._time, [sp.state() for sp in self.setpoints])
 
     def restore_state(self, state) -> None:
-        s, t, sps, integrals = state
+        s, t, sps = state
         mujoco.mj_setState(self.model, self.data, s, self._spec)
         mujoco.mj_forward(self.model, self.data)
         self._time = t
         for sp, st in zip(self.setpoints, sps):
             sp.set_state(st)
-        self.integrals = [list(i) for i in integrals]
 
     def render(self, width=640, height=480, camera=None) -> np.ndarray:
         cam = {**DEFAULT_CAMERA, **(camera or {})}

@@ -50,13 +50,18 @@ class SetpointGenerator:
         self.goal = [float(v) for v in position] + [float(width)]
 
     def update(self) -> None:
-        d = [g - c for g, c in zip(self.goal[:3], self.current[:3])]
-        lead = max(abs(v) for v in d)
-        scale = 1.0 if lead <= self.step else self.step / lead
-        for k in range(3):
-            self.current[k] += d[k] * scale
-        dw = self.goal[3] - self.current[3]
-        self.current[3] += max(-self.width_step, min(self.width_step, dw))
+        """One update: the position a step of at most max_speed * update_period along its leading axis (all three
+        axes in proportion, so the path is straight), the width by at most max_width_step. Unrolled floats: it
+        runs every control update."""
+        g, c, step, ws = self.goal, self.current, self.step, self.width_step
+        dx, dy, dz = g[0] - c[0], g[1] - c[1], g[2] - c[2]
+        lead = max(abs(dx), abs(dy), abs(dz))
+        scale = 1.0 if lead <= step else step / lead
+        c[0] += dx * scale
+        c[1] += dy * scale
+        c[2] += dz * scale
+        dw = g[3] - c[3]
+        c[3] += ws if dw > ws else (-ws if dw < -ws else dw)
 
     @property
     def reached(self) -> bool:

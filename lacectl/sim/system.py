@@ -112,6 +112,35 @@ def _max_angle(rots) -> float:
     return float(np.abs(joint_angles(rots)).max())
 
 
+class Run:
+    """One run of control updates (a settle, a move, a hold) as it goes: how many updates and physics steps, the
+    settle threshold, and its MoveResult, whose peaks (max_...) rise at every update."""
+
+    def __init__(self, system: "ShoeSystem", duration: float, stop_when_settled: bool, damp: bool = False):
+        self.system, self.stop_when_settled, self.damp = system, stop_when_settled, damp
+        self.damping = system.rest_damping() if damp else 1.0
+        self.per_update = system.steps_per_update
+        self.n_steps = int(round(duration / system.dt))
+        self.updates = -(-self.n_steps // self.per_update)
+        self.interval = self.per_update * system.dt
+        self.settle_speed_squared = system.scene.controller.settle_speed ** 2
+        self.t0 = system.sim_time()
+        self.res = MoveResult(False, False, "", 0.0, 0)
+
+    def steps_at(self, k: int) -> int:
+        """Physics steps after update `k`: a whole update's, the last one what is left of the duration."""
+        return min(self.per_update, self.n_steps - k * self.per_update)
+
+    def end(self, divergence: str, settled: bool) -> MoveResult:
+        """The MoveResult: diverged where `divergence` names a reason, else settled or at the time limit."""
+        res = self.res
+        res.diverged = bool(divergence)
+        res.settled = settled and not res.diverged
+        res.reason = divergence or ("settled" if settled else "time limit: grippers still moving")
+        res.duration = self.system.sim_time() - self.t0
+        return res
+
+
 class ShoeSystem(abc.ABC):
     """A shoe scene; reset() returns it to an initial condition, bitwise as a freshly built system would be.
 
@@ -172,14 +201,14 @@ class ShoeSystem(abc.ABC):
         self._place_start(ic, self._rest)
         if self.scene.sim.settle_time > 0:
             # from the rest shape the laces settle damped, as the rest was found; hung straight, they swing
-            self._run(self.scene.sim.settle_time, stop_when_settled=False,
-                      callback=None if self._rest is None else self._damp_laces)
+            self._run(self.scene.sim.settle_time, stop_when_settled=False, damp=self._rest is not None)
         self._time = 0.0
         return self.observe()
 
-    def _damp_laces(self, system) -> None:
-        """Per control update: every lace velocity scaled down, mass-proportional damping at REST_DECAY."""
-        self.scale_lace_velocities(math.exp(-REST_DECAY * self.steps_per_update * self.dt))
+    def rest_damping(self) -> float:
+        """The factor every lace velocity is scaled by at each control update of a damped settle: mass-proportional
+        damping at REST_DECAY."""
+        return math.exp(-REST_DECAY * self.steps_per_update * self.dt)
 
     def _place_start(self, ic: InitialCondition, rest) -> None:
         """The built world with each lace placed for `ic` (in the rest's shape, or hanging straight where
@@ -200,7 +229,7 @@ class ShoeSystem(abc.ABC):
         faster. Kept: each lace's link directions after its anchor (world frame), the shape an initial
         condition hangs from its moved anchor (lace_geometry.angles_towards)."""
         self._place_start(InitialCondition.nominal(), None)
-        self._run(self.scene.sim.rest_settle_time, stop_when_settled=False, callback=self._damp_laces)
+        self._run(self.scene.sim.rest_settle_time, stop_when_settled=False, damp=True)
         limit = self.scene.lace.joint_limit if self.scene.lace.joint_limit < math.pi else math.inf
         return [RestShape(self.lace_links(lace)[1][1:, :, 2].copy(),
                           np.maximum(limit, np.abs(self.lace_joint_positions(arm))))
@@ -220,39 +249,55 @@ class ShoeSystem(abc.ABC):
         res.wall_time = time.perf_counter() - wall
         return res
 
-    def _run(self, duration: float, stop_when_settled: bool, callback=None) -> MoveResult:
+    def _run(self, duration: float, stop_when_settled: bool, callback=None, damp: bool = False) -> MoveResult:
         """Up to `duration` sim seconds of control updates: advance the setpoints, hand them to the
         engine, watch for divergence, stop once settled (if asked), step the physics. The largest
-        gripper-lace force and joint excess are sampled at every update."""
-        per_update, settle_speed_squared = self.steps_per_update, self.scene.controller.settle_speed ** 2
-        n_steps = int(round(duration / self.dt))
-        t0, interval = self._time, per_update * self.dt
-        res = MoveResult(False, False, "", 0.0, 0)    # its peaks (max_...) rise at every update
-
-        def result(settled, diverged, reason):
-            res.settled, res.diverged, res.reason, res.duration = settled, diverged, reason, self._time - t0
-            return res
+        gripper-lace force and joint excess are sampled at every update; `damp`: the laces damped at each
+        (scale_lace_velocities by rest_damping()), as the rest is found. Without a callback a backend may run
+        whole windows of updates itself (run_updates); what it cannot vouch for runs here, update by update."""
+        run = Run(self, duration, stop_when_settled, damp)
         self.begin_run()
-        for k in range(-(-n_steps // per_update)):
-            for sp in self.setpoints:
-                sp.update()
-            self.apply_setpoints()
-            if callback is not None:
-                callback(self)
-            if k:
-                res.max_contacts = max(res.max_contacts, self.contacts())
-                reason = self.divergence_screen(interval)
-                if reason:
-                    return result(False, True, reason)
-                res.max_grip_force = max(res.max_grip_force, float(self.gripper_lace_forces().max()))
-                res.max_joint_excess = max(res.max_joint_excess, self.joint_excess())
-                if (stop_when_settled and all(sp.reached for sp in self.setpoints)
-                        and all(v < settle_speed_squared for v in self.gripper_speeds_squared())):
-                    reason = self.divergence()
-                    return result(False, True, reason) if reason else result(True, False, "settled")
-            self.advance(min(per_update, n_steps - k * per_update))
-        reason = self.divergence()
-        return result(False, True, reason) if reason else result(False, False, "time limit: grippers still moving")
+        k, by_hand = 0, 0           # by_hand: updates to run here before the backend's window is tried again
+        while k < run.updates:
+            if callback is None and by_hand == 0:
+                done, k, by_hand = self.run_updates(run, k)
+                if done is not None:
+                    return done
+                continue
+            done = self.update(run, k, callback)
+            if done is not None:
+                return done
+            self.advance(run.steps_at(k))
+            k, by_hand = k + 1, max(0, by_hand - 1)
+        return run.end(self.divergence(), settled=False)
+
+    def update(self, run: "Run", k: int, callback=None) -> MoveResult | None:
+        """Control update `k` of `run`, up to the physics step: the setpoints, the engine's targets, the callback,
+        and from the second update on the checks; the run's MoveResult where it ends here, else None."""
+        for sp in self.setpoints:
+            sp.update()
+        self.apply_setpoints()
+        if run.damp:
+            self.scale_lace_velocities(run.damping)
+        if callback is not None:
+            callback(self)
+        if not k:
+            return None
+        res = run.res
+        res.max_contacts = max(res.max_contacts, self.contacts())
+        reason = self.divergence_screen(run.interval)
+        if reason:
+            return run.end(reason, settled=False)
+        res.max_grip_force = max(res.max_grip_force, float(self.gripper_lace_forces().max()))
+        res.max_joint_excess = max(res.max_joint_excess, self.joint_excess())
+        if run.stop_when_settled and self.settled(run):
+            return run.end(self.divergence(), settled=True)
+        return None
+
+    def settled(self, run: "Run") -> bool:
+        """Both setpoints at their goals and both grippers slower than controller.settle_speed."""
+        return (all(sp.reached for sp in self.setpoints)
+                and all(v < run.settle_speed_squared for v in self.gripper_speeds_squared()))
 
     def hold(self, seconds: float) -> MoveResult:
         """Let the physics run `seconds` with every gripper holding its commanded pose (e.g. to see whether a
@@ -296,6 +341,13 @@ class ShoeSystem(abc.ABC):
 
     def begin_run(self) -> None:
         """Optional: called before each run of control updates (e.g. to remember where bodies are)."""
+
+    def run_updates(self, run: Run, k: int) -> tuple[MoveResult | None, int, int]:
+        """Optional: run control updates from `k` of `run` in the engine's own loop, each exactly as update() and
+        advance() would. Returns (the MoveResult where the run ended, else None; the next update; how many updates
+        the base class is to run one by one before asking again, e.g. a window replayed after an anomaly it cannot
+        judge). By default every update runs one by one."""
+        return None, k, run.updates - k
 
     @abc.abstractmethod
     def apply_setpoints(self) -> None:
