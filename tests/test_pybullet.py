@@ -136,3 +136,13 @@ def test_a_branch_point_lasts_until_the_next_reset():
         assert s.client is not client
         with pytest.raises(ValueError, match="saved before the last reset"):
             s.restore_state(saved)
+
+
+def test_the_divergence_screen_passes_only_what_divergence_finds_sound():
+    """The per-update screen, from joint states alone: '' at rest, where divergence() finds nothing too; a lace
+    joint spinning at 200 rad/s (its tip at about 20 m/s, the speed limit) goes to divergence(), which names it."""
+    with lacectl.make_system("pybullet") as s:
+        assert s.divergence_screen(0.005) == "" == s.divergence()
+        s.client.resetJointState(s.laces[0], 4, targetValue=0.2, targetVelocity=200.0)
+        reason = s.divergence_screen(0.005)
+        assert reason == s.divergence() and reason.startswith("left lace diverged: link speed")

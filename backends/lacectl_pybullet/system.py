@@ -188,6 +188,10 @@ class PyBulletShoeSystem(ShoeSystem):
         n = len(la.link_lengths)
         self._real_links = [-1] + [2 * i - 1 for i in range(1, n)]
         self._lace_joints = list(range(2 * (n - 1)))
+        # per lace joint (two at the start of each link after the anchor), the length of lace beyond it: a point
+        # on the lace moves at most sum over joints of |qdot| x that length, the anchor being still
+        L = self.scene.lace.link_lengths
+        self._reach = np.repeat([sum(L[i:]) for i in range(1, n)], 2)
         self._bodies = {"grippers": [gr.body for gr in self.grippers], "laces": self.laces}
 
     def _check_explicit_damping(self):
@@ -328,6 +332,25 @@ class PyBulletShoeSystem(ShoeSystem):
             if not np.isfinite(speed) or speed > vmax:
                 return f"{name} diverged: link speed {speed:.3g} m/s"
         return "" if self._laces_clearly_sound() else self.lace_defect()
+
+    def divergence_screen(self, interval):
+        """Every update, from the joint states and the grippers' speeds alone (a seventh of divergence()'s cost):
+        '' where divergence() surely finds nothing, else divergence(). Sure: each gripper under sim.max_speed,
+        every lace point under half of it by the bound sum |qdot| x the lace beyond each joint (half: Bullet's
+        link velocities may lag the joint rates by a step), and the joint positions clearly sound."""
+        c, vmax = self.client, self.scene.sim.max_speed
+        for gr in self.grippers:
+            v = c.getBaseVelocity(gr.body)[0]
+            if not v[0] * v[0] + v[1] * v[1] + v[2] * v[2] < vmax * vmax:     # NaN fails it too
+                return self.divergence()
+        la, dt = self.scene.lace, self.dt
+        bound = la.joint_limit + self.scene.sim.max_joint_excess - 0.01 if la.joint_limit < math.pi else math.inf
+        for body in self.laces:
+            states = np.array([s[:2] for s in c.getJointStates(body, self._lace_joints)])
+            q, qdot = np.abs(states[:, 0]), np.abs(states[:, 1])
+            if not (qdot @ self._reach < 0.5 * vmax and (q + qdot * dt < bound).all()):
+                return self.divergence()
+        return ""
 
     def _laces_clearly_sound(self) -> bool:
         """True if lace_defect would find nothing, judged from the joint positions alone (a third of
