@@ -22,7 +22,7 @@ import lacectl
 from lacectl.controllers.demonstration import Demonstration
 from lacectl.sim.gripper_control import SetpointGenerator
 
-from yardstick import YARDSTICKS, host_load
+from yardstick import host_load, yardstick
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--backend", nargs="+", default=sorted(lacectl.available_backends()))
@@ -134,7 +134,7 @@ def profile(backend):
 
 results = {"load_before": host_load(), "backends": {}}
 for b in args.backend:
-    stick = YARDSTICKS[b](args.repeats)
+    stick = yardstick(b, args.repeats)
     r = profile(b)
     r["yardstick"] = stick
     r["rate_over_yardstick"] = r["real_time_factor"] / stick["real_time_factor"]

@@ -4,7 +4,9 @@ Per backend: the real-time factor over stage 1 and over the full 15-move
 demonstration (and its 1 s hold), beside the thesis's Drake simulator at 0.33 to 0.46x, the wall time of one
 stage-1 episode including reset, and, over
 the full demonstration, contacts and simulator rate per 5 ms control update
-(thesis Fig. 2-3). Prints the figures and writes benchmarks/results/sim_rate.json,
+(thesis Fig. 2-3). Beside each rate, its ratio to the engine's yardstick (a fixed pure-engine loop, yardstick.py)
+measured in the same run, and the host load before and after: figures from different days compare by those ratios.
+Prints the figures and writes benchmarks/results/sim_rate.json,
 contacts_<backend>.csv (every 5th update), contacts.png and rate_vs_contacts.png.
 Usage: python benchmarks/sim_rate.py [--backend drake mujoco pybullet] [--episodes 5]
 """
@@ -21,6 +23,8 @@ import lacectl
 from lacectl.controllers.demonstration import Demonstration
 from lacectl.plots import pyplot, save
 
+from yardstick import host_load, yardstick
+
 ap = argparse.ArgumentParser()
 ap.add_argument("--backend", nargs="+", default=sorted(lacectl.available_backends()))
 ap.add_argument("--episodes", type=int, default=5)
@@ -31,6 +35,7 @@ if hasattr(os, "sched_setaffinity"):
 
 def measure(backend: str) -> dict:
     demo = Demonstration.load(f"{backend}-open-loop")
+    stick = yardstick(backend)
     t = time.perf_counter()
     system = lacectl.make_system(backend)
     out = {"version": system.info.version, "timestep": system.info.timestep, "build_s": time.perf_counter() - t}
@@ -62,25 +67,33 @@ def measure(backend: str) -> dict:
     out["series"] = a[:, :2]               # sim time, contacts: plotted, and saved every 5th update
 
     system.close()
+    out["yardstick"] = stick
+    for key in ("stage1", "full_demo"):
+        out[key]["over_yardstick"] = out[key]["real_time_factor"] / stick["real_time_factor"]
     return out
 
 
-results = {"machine": platform.processor() or platform.machine(), "one_core": True, "backends": {}}
+results = {"machine": platform.processor() or platform.machine(), "one_core": True, "load_before": host_load(),
+           "backends": {}}
 for b in args.backend:
     results["backends"][b] = r = measure(b)
-    print(f"{b} {r['version']}, timestep {r['timestep']} s, one core")
+    print(f"{b} {r['version']}, timestep {r['timestep']} s, one core; yardstick "
+          f"{r['yardstick']['real_time_factor']:.2f}x ({r['yardstick']['what']})")
     print(f"  stage 1:   {r['stage1']['sim_s']:.1f} s sim in {r['stage1']['wall_s']:.2f} s wall "
-          f"= {r['stage1']['real_time_factor']:.1f}x real time")
+          f"= {r['stage1']['real_time_factor']:.1f}x real time ({r['stage1']['over_yardstick']:.3f} of the yardstick)")
     print(f"  full demo: {r['full_demo']['sim_s']:.1f} s sim in {r['full_demo']['wall_s']:.2f} s wall "
-          f"= {r['full_demo']['real_time_factor']:.1f}x real time, success {r['full_demo']['success']}")
+          f"= {r['full_demo']['real_time_factor']:.1f}x real time ({r['full_demo']['over_yardstick']:.3f} of the "
+          f"yardstick), success {r['full_demo']['success']}")
     print(f"  one stage-1 episode incl. reset: {r['stage1_episode_wall_s']['mean']:.2f} s mean, "
           f"{r['stage1_episode_wall_s']['max']:.2f} s max over {args.episodes}")
     print(f"  contacts over the full demo: max {r['contacts']['max']}, mean {r['contacts']['mean']:.1f}", flush=True)
+results["load_after"] = host_load()
+print(f"host load {results['load_before']} before, {results['load_after']} after")
 B = results["backends"]
 if {"pybullet", "mujoco"} <= set(B):
     ratio = B["mujoco"]["full_demo"]["real_time_factor"] / B["pybullet"]["full_demo"]["real_time_factor"]
     results["mujoco_over_pybullet_full_demo"] = ratio
-    print(f"MuJoCo / PyBullet, full demo: {ratio:.1f}x (targets: MuJoCo >= 35x real time, >= 10x PyBullet)")
+    print(f"MuJoCo / PyBullet, full demo: {ratio:.1f}x (targets: MuJoCo >= 60x, PyBullet >= 2x, Drake >= 1x)")
 THESIS = (0.33, 0.46)       # the thesis's Drake simulator, x real time
 results["thesis_real_time_factor"] = THESIS
 for b, r in B.items():

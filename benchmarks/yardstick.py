@@ -105,6 +105,13 @@ def drake_yardstick(repeats=3) -> dict:
 
 YARDSTICKS = {"mujoco": mujoco_yardstick, "pybullet": pybullet_yardstick, "drake": drake_yardstick}
 
+
+def yardstick(backend: str, repeats: int = 3) -> dict:
+    """The engine's yardstick; for a backend without one here, the ratio is NaN and says so."""
+    if backend not in YARDSTICKS:
+        return {"what": f"no yardstick for {backend!r} in benchmarks/yardstick.py", "real_time_factor": float("nan")}
+    return YARDSTICKS[backend](repeats)
+
 if __name__ == "__main__":
     print(f"host load {host_load()}")
     for name, fn in YARDSTICKS.items():

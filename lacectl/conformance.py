@@ -392,6 +392,27 @@ def save_and_restore_state(b):
 
 
 @_check
+def a_run_in_the_engines_own_windows_is_the_run_update_by_update(b):
+    """A move without a callback (where run_updates may take windows of updates) ends as the same move with one
+    (every update run by the base class): the same state bitwise, the same end, duration and peaks. Skipped where
+    the backend keeps the base class's run_updates."""
+    if type(b.system).run_updates is ShoeSystem.run_updates:
+        return
+    s, moves = b.system, [Move.from_arms([0.0, 0.05, -0.02, 0], [0.0, -0.05, -0.02, 0]),
+                          Move.from_arms([0, 0, 0.08, 0], [0, 0, 0.08, 0])]
+    runs = []
+    for callback in (None, lambda system: None):
+        s.reset(load_condition_set("benchmark")[1])
+        results = [s.move(m, callback=callback) for m in moves]
+        runs.append(([(r.settled, r.diverged, r.reason, r.duration, r.max_contacts, r.max_joint_excess)
+                      for r in results], [r.max_grip_force for r in results], s.observe().y))
+    (ends, forces, y), (ends_by_hand, forces_by_hand, y_by_hand) = runs
+    _require(ends == ends_by_hand, f"windows ended the moves as {ends}, update by update as {ends_by_hand}")
+    _close(np.array(forces), np.array(forces_by_hand), 1e-9, "the largest gripper-lace force")
+    _require(np.array_equal(y, y_by_hand), f"windows left y {np.abs(y - y_by_hand).max():.3g} from update by update")
+
+
+@_check
 def initial_conditions_move_the_laces(b):
     """The anchors move by the sampled translation."""
     s = b.system
