@@ -8,7 +8,9 @@ the full demonstration, contacts and simulator rate per 5 ms control update
 measured in the same run, and the host load before and after: figures from different days compare by those ratios.
 Prints the figures and writes benchmarks/results/sim_rate.json,
 contacts_<backend>.csv (every 5th update), contacts.png and rate_vs_contacts.png.
-Usage: python benchmarks/sim_rate.py [--backend drake mujoco pybullet] [--episodes 5]
+A run of a subset of the installed backends writes sim_rate_<backends>.json only, leaving the record of all three and
+its figures as they are; --plot-only redraws the figures from sim_rate.json and the contact CSVs.
+Usage: python benchmarks/sim_rate.py [--backend drake mujoco pybullet] [--episodes 5] [--plot-only]
 """
 import argparse
 import json
@@ -28,7 +30,10 @@ from yardstick import host_load, yardstick
 ap = argparse.ArgumentParser()
 ap.add_argument("--backend", nargs="+", default=sorted(lacectl.available_backends()))
 ap.add_argument("--episodes", type=int, default=5)
+ap.add_argument("--plot-only", action="store_true", help="redraw the figures from the stored results")
 args = ap.parse_args()
+OUT = Path(__file__).parent / "results"
+EVERY = 5       # the contact series is stored (and plotted) every 5th control update
 if hasattr(os, "sched_setaffinity"):
     os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})   # one core
 
@@ -73,54 +78,79 @@ def measure(backend: str) -> dict:
     return out
 
 
-results = {"machine": platform.processor() or platform.machine(), "one_core": True, "load_before": host_load(),
-           "backends": {}}
-for b in args.backend:
-    results["backends"][b] = r = measure(b)
-    print(f"{b} {r['version']}, timestep {r['timestep']} s, one core; yardstick "
-          f"{r['yardstick']['real_time_factor']:.2f}x ({r['yardstick']['what']})")
-    print(f"  stage 1:   {r['stage1']['sim_s']:.1f} s sim in {r['stage1']['wall_s']:.2f} s wall "
-          f"= {r['stage1']['real_time_factor']:.1f}x real time ({r['stage1']['over_yardstick']:.3f} of the yardstick)")
-    print(f"  full demo: {r['full_demo']['sim_s']:.1f} s sim in {r['full_demo']['wall_s']:.2f} s wall "
-          f"= {r['full_demo']['real_time_factor']:.1f}x real time ({r['full_demo']['over_yardstick']:.3f} of the "
-          f"yardstick), success {r['full_demo']['success']}")
-    print(f"  one stage-1 episode incl. reset: {r['stage1_episode_wall_s']['mean']:.2f} s mean, "
-          f"{r['stage1_episode_wall_s']['max']:.2f} s max over {args.episodes}")
-    print(f"  contacts over the full demo: max {r['contacts']['max']}, mean {r['contacts']['mean']:.1f}", flush=True)
-results["load_after"] = host_load()
-print(f"host load {results['load_before']} before, {results['load_after']} after")
-B = results["backends"]
-if {"pybullet", "mujoco"} <= set(B):
-    ratio = B["mujoco"]["full_demo"]["real_time_factor"] / B["pybullet"]["full_demo"]["real_time_factor"]
-    results["mujoco_over_pybullet_full_demo"] = ratio
-    print(f"MuJoCo / PyBullet, full demo: {ratio:.1f}x (targets: MuJoCo >= 60x, PyBullet >= 2x, Drake >= 1x)")
-THESIS = (0.33, 0.46)       # the thesis's Drake simulator, x real time
-results["thesis_real_time_factor"] = THESIS
-for b, r in B.items():
-    print(f"{b} over the thesis's simulator ({THESIS[0]} to {THESIS[1]}x): full demo "
-          f"{r['full_demo']['real_time_factor'] / THESIS[1]:.1f}x to "
-          f"{r['full_demo']['real_time_factor'] / THESIS[0]:.1f}x")
+def measure_all() -> dict:
+    """Every backend asked for, in this run: their figures, printed as they come."""
+    results = {"machine": platform.processor() or platform.machine(), "one_core": True, "load_before": host_load(),
+               "backends": {}}
+    for b in args.backend:
+        results["backends"][b] = r = measure(b)
+        print(f"{b} {r['version']}, timestep {r['timestep']} s, one core; yardstick "
+              f"{r['yardstick']['real_time_factor']:.2f}x ({r['yardstick']['what']})")
+        print(f"  stage 1:   {r['stage1']['sim_s']:.1f} s sim in {r['stage1']['wall_s']:.2f} s wall "
+              f"= {r['stage1']['real_time_factor']:.1f}x real time ({r['stage1']['over_yardstick']:.3f} of the "
+              f"yardstick)")
+        print(f"  full demo: {r['full_demo']['sim_s']:.1f} s sim in {r['full_demo']['wall_s']:.2f} s wall "
+              f"= {r['full_demo']['real_time_factor']:.1f}x real time ({r['full_demo']['over_yardstick']:.3f} of the "
+              f"yardstick), success {r['full_demo']['success']}")
+        print(f"  one stage-1 episode incl. reset: {r['stage1_episode_wall_s']['mean']:.2f} s mean, "
+              f"{r['stage1_episode_wall_s']['max']:.2f} s max over {args.episodes}")
+        print(f"  contacts over the full demo: max {r['contacts']['max']}, mean {r['contacts']['mean']:.1f}",
+              flush=True)
+    results["load_after"] = host_load()
+    print(f"host load {results['load_before']} before, {results['load_after']} after")
+    B = results["backends"]
+    if {"pybullet", "mujoco"} <= set(B):
+        ratio = B["mujoco"]["full_demo"]["real_time_factor"] / B["pybullet"]["full_demo"]["real_time_factor"]
+        results["mujoco_over_pybullet_full_demo"] = ratio
+        print(f"MuJoCo / PyBullet, full demo: {ratio:.1f}x (targets: MuJoCo >= 60x, PyBullet >= 2x, Drake >= 1x)")
+    THESIS = (0.33, 0.46)       # the thesis's Drake simulator, x real time
+    results["thesis_real_time_factor"] = THESIS
+    for b, r in B.items():
+        print(f"{b} over the thesis's simulator ({THESIS[0]} to {THESIS[1]}x): full demo "
+              f"{r['full_demo']['real_time_factor'] / THESIS[1]:.1f}x to "
+              f"{r['full_demo']['real_time_factor'] / THESIS[0]:.1f}x")
 
-out = Path(__file__).parent / "results"
-out.mkdir(exist_ok=True)
-for b, r in B.items():
-    np.savetxt(out / f"contacts_{b}.csv", r["series"][::5], fmt=["%.3f", "%d"], delimiter=",",
-               header="sim_time_s,contacts", comments="")
-(out / "sim_rate.json").write_text(json.dumps(
-    {**results, "backends": {b: {k: v for k, v in r.items() if k != "series"} for b, r in B.items()}}, indent=1))
-plt = pyplot()
-fig, ax = plt.subplots(figsize=(7, 3))
-for b, r in B.items():
-    ax.plot(r["series"][:, 0], r["series"][:, 1], lw=1, label=b)
-ax.set(xlabel="sim time [s]", ylabel="contacts", title="Contacts during the full demonstration")
-ax.legend()
-save(fig, out / "contacts.png")
-fig, ax = plt.subplots(figsize=(6, 4))
-for b, r in B.items():
-    by = r["contacts"]["median_rate_by_contacts"]
-    ax.plot(list(by), list(by.values()), "o-", label=b)
-ax.set(xlabel="contacts", ylabel="simulator rate [x real time]", yscale="log",
-       title="Rate against contacts over a full demonstration (one core)")
-ax.legend()
-save(fig, out / "rate_vs_contacts.png")
-print(f"wrote {out / 'sim_rate.json'}, contacts.png, rate_vs_contacts.png")
+    return results
+
+
+def plot() -> None:
+    """contacts.png and rate_vs_contacts.png from sim_rate.json and contacts_<backend>.csv."""
+    backends = json.loads((OUT / "sim_rate.json").read_text())["backends"]
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(7, 3))
+    for b in backends:
+        series = np.loadtxt(OUT / f"contacts_{b}.csv", delimiter=",", skiprows=1)
+        ax.plot(series[:, 0], series[:, 1], lw=1, label=b)
+    ax.set(xlabel="sim time [s]", ylabel="contacts", title="Contacts during the full demonstration")
+    ax.legend()
+    save(fig, OUT / "contacts.png")
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for b, r in backends.items():
+        by = r["contacts"]["median_rate_by_contacts"]
+        ax.plot([int(c) for c in by], list(by.values()), "o-", label=b)
+    ax.set(xlabel="contacts", ylabel="simulator rate [x real time]", yscale="log",
+           title="Rate against contacts over a full demonstration (one core)")
+    ax.legend()
+    save(fig, OUT / "rate_vs_contacts.png")
+    print(f"wrote {OUT / 'contacts.png'} and rate_vs_contacts.png")
+
+
+def main() -> None:
+    results = measure_all()
+    B = results["backends"]
+    everything = set(B) == set(lacectl.available_backends())
+    OUT.mkdir(exist_ok=True)
+    name = "sim_rate.json" if everything else f"sim_rate_{'_'.join(sorted(B))}.json"
+    if everything:
+        for b, r in B.items():
+            np.savetxt(OUT / f"contacts_{b}.csv", r["series"][::EVERY], fmt=["%.3f", "%d"], delimiter=",",
+                       header="sim_time_s,contacts", comments="")
+    (OUT / name).write_text(json.dumps(
+        {**results, "backends": {b: {k: v for k, v in r.items() if k != "series"} for b, r in B.items()}}, indent=1))
+    print(f"wrote {OUT / name}")
+    if everything:
+        plot()
+
+
+if __name__ == "__main__":
+    plot() if args.plot_only else main()
