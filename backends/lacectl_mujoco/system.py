@@ -421,27 +421,37 @@ class MuJoCoShoeSystem(ShoeSystem):
         """Updates k to k + n - 1, each as update() and advance() but for the checks, whose inputs are kept as rows
         (sensors, joint positions); ends early where the run settles (that update's checks kept) or MuJoCo warns of
         a bad acceleration. Returns the rows kept and whether it settled."""
-        d, m, sps, (S, Q) = self.data, self.model, self.setpoints, self._window_rows
+        d, (S, Q) = self.data, self._window_rows
         rows, moving, bad_acc = 0, True, self._bad_acc
         for u in range(k, k + n):
             if moving:
-                for sp in sps:
-                    sp.update()
-                self.apply_setpoints()
-                moving = not (sps[0].reached and sps[1].reached)
-            if run.damp:
+                moving = self._targets(run)
+            elif run.damp:
                 self.scale_lace_velocities(run.damping)
             if u:
                 S[rows], Q[rows] = d.sensordata, d.qpos
                 rows += 1
                 if run.stop_when_settled and not moving and self.settled(run):
                     return rows, True
-            steps = run.steps_at(u)
-            mujoco.mj_step(m, d, nstep=steps)
-            self._time += steps * self.dt
+            self._step(run, u)
             if bad_acc.number:
                 break                       # never step on from a blown-up state: MuJoCo may not survive it
         return rows, False
+
+    def _targets(self, run) -> bool:
+        """An update's setpoints, servo targets and damping, as update() has them; whether a setpoint still moves."""
+        sps = self.setpoints
+        for sp in sps:
+            sp.update()
+        self.apply_setpoints()
+        if run.damp:
+            self.scale_lace_velocities(run.damping)
+        return not (sps[0].reached and sps[1].reached)
+
+    def _step(self, run, u) -> None:
+        steps = run.steps_at(u)
+        mujoco.mj_step(self.model, self.data, nstep=steps)
+        self._time += steps * self.dt
 
     def _replay(self, run, k, until, start) -> None:
         """Back to the window's start (`start`: time and setpoints; the engine's state saved) and through updates
@@ -454,14 +464,8 @@ class MuJoCoShoeSystem(ShoeSystem):
         for sp, st in zip(self.setpoints, start[1]):
             sp.set_state(st)
         for u in range(k, until):
-            for sp in self.setpoints:
-                sp.update()
-            self.apply_setpoints()
-            if run.damp:
-                self.scale_lace_velocities(run.damping)
-            steps = run.steps_at(u)
-            mujoco.mj_step(self.model, d, nstep=steps)
-            self._time += steps * self.dt
+            self._targets(run)
+            self._step(run, u)
 
     def _warned(self) -> bool:
         return any(self.data.warning[w].number for w in WARNINGS)
