@@ -401,7 +401,7 @@ class MuJoCoShoeSystem(ShoeSystem):
         would fire (a body too fast, a state not finite, a MuJoCo warning) or a sensor is full, the window is run
         again from its start up to that update, bitwise as before, and the control flow judges it."""
         d = self.data
-        if self._warned() or (k and self._first_to_judge(d.sensordata[None], d.qpos[None], run.interval, k) == 0):
+        if self._warned() or (k and self._first_to_judge(d.sensordata[None], run.interval, k) == 0):
             return None, k, 1               # what this update reads was computed before the window
         n = min(WINDOW, run.updates - k)
         mujoco.mj_getState(self.model, d, self._window_state, self._spec)
@@ -409,7 +409,7 @@ class MuJoCoShoeSystem(ShoeSystem):
         rows, settled = self._window(run, k, n)
         S, Q = (a[:rows] for a in self._window_rows)
         first = max(k, 1)                   # the update row 0 is of
-        bad = self._first_to_judge(S, Q, run.interval, k)
+        bad = self._first_to_judge(S, run.interval, k)
         self._take_peaks(run.res, S[:bad], Q[:bad])
         if bad == rows:
             return (run.end(self.divergence(), settled=True), first + rows, 0) if settled else (None, k + n, 0)
@@ -470,8 +470,8 @@ class MuJoCoShoeSystem(ShoeSystem):
     def _warned(self) -> bool:
         return any(self.data.warning[w].number for w in WARNINGS)
 
-    def _first_to_judge(self, S, Q, interval, k) -> int:
-        """The first of these updates' rows (sensors S, joint positions Q) whose checks the control flow must make
+    def _first_to_judge(self, S, interval, k) -> int:
+        """The first of these updates' sensor rows S whose checks the control flow must make
         itself: a body faster than sim.max_speed (or not finite) against the row before (the first against the
         positions at the last check), a gripper-lace pair with more contacts than its sensor holds; where MuJoCo
         has warned, the first update whose step came in the window (the rest are judged one by one). len(S) if

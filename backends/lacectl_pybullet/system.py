@@ -343,8 +343,7 @@ class PyBulletShoeSystem(ShoeSystem):
             v = c.getBaseVelocity(gr.body)[0]
             if not v[0] * v[0] + v[1] * v[1] + v[2] * v[2] < vmax * vmax:     # NaN fails it too
                 return self.divergence()
-        la, dt = self.scene.lace, self.dt
-        bound = la.joint_limit + self.scene.sim.max_joint_excess - 0.01 if la.joint_limit < math.pi else math.inf
+        bound, dt = self._clearly_sound_bound(), self.dt
         for body in self.laces:
             states = np.array([s[:2] for s in c.getJointStates(body, self._lace_joints)])
             q, qdot = np.abs(states[:, 0]), np.abs(states[:, 1])
@@ -352,13 +351,17 @@ class PyBulletShoeSystem(ShoeSystem):
                 return self.divergence()
         return ""
 
+    def _clearly_sound_bound(self) -> float:
+        """|q| + |qdot| dt under this for every lace joint: the frames surely within lace_defect's break angle."""
+        la = self.scene.lace
+        return la.joint_limit + self.scene.sim.max_joint_excess - 0.01 if la.joint_limit < math.pi else math.inf
+
     def _laces_clearly_sound(self) -> bool:
         """True if lace_defect would find nothing, judged from the joint positions alone (a third of
         its cost; it runs every control update). Bullet's link frames lag the joint positions q by one
         step, at q - qdot dt (to 1e-6 rad over a full demonstration), and a Featherstone chain cannot
         tear: with every |q| + |qdot| dt finite and 0.01 rad inside the break angle, so are the frames."""
-        la, dt = self.scene.lace, self.dt
-        bound = la.joint_limit + self.scene.sim.max_joint_excess - 0.01 if la.joint_limit < math.pi else math.inf
+        bound, dt = self._clearly_sound_bound(), self.dt
         for body in self.laces:
             for q, qdot, *_ in self.client.getJointStates(body, self._lace_joints):
                 if not abs(q) + abs(qdot) * dt < bound:      # NaN fails it too
