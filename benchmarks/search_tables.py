@@ -7,7 +7,9 @@ Every search gets the same episode budget (--episodes) and population; its resul
 set, never on the search's own samples. Resumable: each search checkpoints in
 benchmarks/results/search/<name>/ and each judged result is kept; rerun the
 script to continue after a kill.
-Usage: python benchmarks/search_tables.py [--episodes 400] [--popsize 10] [--workers 2]
+Runs on MuJoCo by default (the search workhorse: about 10x PyBullet's episode rate); --backend pybullet
+or drake runs the same tables on another engine (into results/search-<backend>/).
+Usage: python benchmarks/search_tables.py [--episodes 400] [--popsize 10] [--workers 2] [--backend mujoco]
 """
 import argparse
 import json
@@ -30,12 +32,17 @@ def main():
     ap.add_argument("--sigma0", type=float, default=0.02)
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--backend", default="mujoco")
     args = ap.parse_args()
+    global OUT
+    if args.backend != "mujoco":
+        OUT = OUT.with_name(f"search-{args.backend}")
     OUT.mkdir(parents=True, exist_ok=True)
     runs = [("open-loop", 1), ("open-loop", 4), ("open-loop", 8), ("closed-loop", 4), ("open-loop", 16)]
     summary = {"budget": {"episodes_per_search": args.episodes, "popsize": args.popsize,
-                          "sigma0": args.sigma0, "seed": args.seed, "stage": 1}, "runs": {}}
-    with ProcessExecutor(workers=args.workers) as pool:
+                          "sigma0": args.sigma0, "seed": args.seed, "stage": 1,
+                          "backend": args.backend, "start": "at rest"}, "runs": {}}
+    with ProcessExecutor(workers=args.workers, backend=args.backend) as pool:
         for kind in ("open-loop", "closed-loop"):
             summary["runs"][f"{kind}-baseline"] = judge(kind, kind, pool)
         for kind, n in runs:
