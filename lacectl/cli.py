@@ -233,7 +233,8 @@ def cmd_search(args) -> int:
     with _executor(args, backend) as ex:
         search = CMAPolicySearch(args.policy, stage=args.stage, samples=args.samples,
                                  conditions=args.fixed_conditions, failure_penalty=args.penalty, executor=ex,
-                                 config=config, out=args.out)
+                                 config=config, out=args.out, only_stage=args.only_stage,
+                                 branch_points=not args.from_reset)
         _search(search, args)
     out = Path(args.out)
     print(f"wrote {out / 'best.yaml'}, {out / 'mean.yaml'}, {out / 'history.csv'}, {out / 'convergence.png'}\n"
@@ -437,6 +438,11 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--sigma0", type=_positive, default=0.02, help="CMA-ES's initial step size, in the policy's units")
     s.add_argument("--no-elitist", action="store_true", help="plain (mu/mu_w, lambda) selection")
     s.add_argument("--penalty", type=float, default=0.0, help="added to the fitness per failed episode")
+    s.add_argument("--only-stage", action="store_true", help="search only --stage's own moves, the earlier stages "
+                   "kept as the demonstration has them and run once per condition (a branch point) for all its "
+                   "candidates; conditions where they fail are reported, not searched on")
+    s.add_argument("--from-reset", action="store_true", help="with --only-stage: run every candidate from reset "
+                   "instead of from the branch points (the same fitness on MuJoCo, slower)")
     s.add_argument("--seed", type=int, default=0, help="seed of CMA-ES and of the sampled conditions")
     s.add_argument("--backend", default=None, help=backend_help)
     s.add_argument("--scene", default=None, help=SCENE_HELP)

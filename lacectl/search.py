@@ -31,6 +31,7 @@ import numpy as np
 from lacectl.controllers.demonstration import resolve_demonstration
 from lacectl.errors import CheckpointError, ConfigError
 from lacectl.run.evaluation import recorded_backends, run_jobs
+from lacectl.run.branches import branch_for
 from lacectl.run.executors import Job, executor_for
 from lacectl.search_checkpoint import CHECKPOINT, Checkpoint
 from lacectl.search_log import Generation, history_rows, plot_convergence, recorded_backend, write_history
@@ -172,13 +173,15 @@ class CMASearch:
         total = (self.history[-1].evaluations if self.history else 0) + n_eval
         g = Generation(gen, total, float(f[i]), float(np.median(f)), self.best_f, float(self.es.sigma),
                        n_eval / wall if wall > 0 else 0.0, float(info.get("success", np.nan)),
-                       float(info.get("best_success", np.nan)), t_opt, wall)
+                       float(info.get("best_success", np.nan)), t_opt, wall, int(info.get("skipped", 0)))
         self.history.append(g)
         self.save()
         if progress:
             progress(f"gen {gen:3d} | best {g.best:.5g} | median {g.median:.5g} | best so far {g.best_so_far:.5g} "
                      f"| sigma {g.sigma:.4f} | {g.evals_per_s:.2f} evals/s | success {g.success:.0%} "
-                     f"(best candidate {g.best_success:.0%}) | optimizer {g.optimizer_s * 1e3:.1f} ms")
+                     f"(best candidate {g.best_success:.0%}) | optimizer {g.optimizer_s * 1e3:.1f} ms"
+                     + (f" | {g.skipped} conditions failed the fixed earlier stages, not searched on"
+                        if g.skipped else ""))
         return g
 
     @property
@@ -196,12 +199,14 @@ class CMAPolicySearch(CMASearch):
 
     def __init__(self, demonstration="open-loop", *, stage=1, samples: int = 4, conditions=None,
                  failure_penalty: float = 0.0, cost="default", executor="process", backend: str | None = None,
-                 config: SearchConfig | None = None, out=None):
+                 config: SearchConfig | None = None, out=None, only_stage: bool = False, branch_points: bool = True):
         self.demo, backend = resolve_demonstration(demonstration, backend, **recorded_backends(executor, cost))
         self.backend = backend
         self.stage = stage
         self.task = self.demo.task(stage)
         self.policy = self.demo.policy(stage)
+        self.fixed_moves = self._fixed_moves(stage) if only_stage else 0
+        self.branch_points = bool(branch_points) and self.fixed_moves > 0
         if int(samples) != samples or samples < 1:
             raise ConfigError(f"samples = {samples!r}: must be a positive integer")
         self.samples = int(samples)
@@ -214,11 +219,32 @@ class CMAPolicySearch(CMASearch):
             raise ConfigError(f"no demonstration cost for backend {backend!r}, stage {stage!r}: "
                              f"build one with `lacectl cost` and pass it as cost=")
         self.executor = executor          # opened by run() where it is a name
+        searched = slice(self.fixed_moves * self.policy.vector.size // len(self.policy), None)
+        self.searched = searched
         lo, hi = self.policy.bounds
         fp = {"policy": self.demo.name, "kind": self.policy.kind, "stage": str(stage), "samples": self.samples,
               "fixed_conditions": None if self.fixed is None else [c.label for c in self.fixed],
-              "failure_penalty": self.failure_penalty, "backend": backend}
-        super().__init__(self.policy.vector, lo, hi, self._objective, config, out, fp)
+              "failure_penalty": self.failure_penalty, "backend": backend,
+              **({"fixed_moves": self.fixed_moves} if self.fixed_moves else {})}
+        super().__init__(self.policy.vector[searched], lo[searched], hi[searched], self._objective, config, out, fp)
+
+    def _fixed_moves(self, stage) -> int:
+        """How many moves come before `stage`'s own: the earlier stages, kept as the demonstration has them."""
+        if stage == "all":
+            raise ConfigError("only_stage with stage 'all': name the stage to search (2 searches the first throw "
+                              "from the lift's branch points)")
+        ends = self.demo.stage_ends(stage)
+        earlier = [end for s, end in ends.items() if s < int(stage)]
+        if not earlier:
+            raise ConfigError(f"only_stage with stage {stage!r}: no earlier stage to keep fixed; search it whole "
+                              f"(only_stage False)")
+        return max(earlier)
+
+    def policy_for(self, x) -> "object":
+        """The whole policy (fixed earlier moves, then the searched ones) of a search vector x."""
+        v = self.policy.vector
+        v[self.searched] = x
+        return self.policy.with_vector(v)
 
     def conditions_for(self, generation: int):
         """The generation's initial conditions: the same for every candidate (common random numbers)."""
@@ -228,20 +254,34 @@ class CMAPolicySearch(CMASearch):
 
     def _objective(self, generation, X):
         conds = self.conditions_for(generation)
-        jobs = [Job(i * len(conds) + j, self.policy.with_vector(x), c, self.task)
-                for i, x in enumerate(X) for j, c in enumerate(conds)]
-        results = run_jobs(self._running_on, jobs, self.cost)
+        policies = [self.policy_for(x) for x in X]
+        branches = [branch_for(policies[0], self.fixed_moves, c, self.task) if self.branch_points else None
+                    for c in conds]
+        # condition-major: a worker runs the candidates of the branch point it made
+        jobs = [Job(i * len(conds) + j, p, c, self.task, branch=b)
+                for j, (c, b) in enumerate(zip(conds, branches)) for i, p in enumerate(policies)]
+        results = sorted(run_jobs(self._running_on, jobs, self.cost), key=lambda r: r.index)
         cost = np.array([r.total_cost for r in results]).reshape(len(X), len(conds))
         ok = np.array([r.succeeded for r in results]).reshape(len(X), len(conds))
-        f = (cost + self.failure_penalty * ~ok).mean(axis=1)
-        return f, {"evaluations": len(jobs), "success": float(ok.mean()),
-                   "best_success": float(ok[int(np.argmin(f))].mean())}
+        # a condition whose fixed earlier stages failed says nothing of the candidates: reported, not searched on
+        searched = np.array([not self._earlier_failed(results[j]) for j in range(len(conds))])
+        f = ((cost + self.failure_penalty * ~ok)[:, searched].mean(axis=1) if searched.any()
+             else np.zeros(len(X)))
+        ok = ok[:, searched] if searched.any() else ok[:, :0]
+        return f, {"evaluations": len(jobs), "success": float(ok.mean()) if ok.size else float("nan"),
+                   "best_success": float(ok[int(np.argmin(f))].mean()) if ok.size else float("nan"),
+                   "skipped": int((~searched).sum())}
+
+    def _earlier_failed(self, result) -> bool:
+        """Whether an episode failed within the fixed earlier moves (a stage judged there, or it ended)."""
+        return self.fixed_moves > 0 and (result.moves < self.fixed_moves or not all(
+            result.success.get(s, False) for s, end in self.task.stage_ends.items() if end <= self.fixed_moves))
 
     def best_demonstration(self, which: str = "best"):
         """'best' (the best candidate seen) or 'mean' (CMA's mean) as a demonstration of the searched stage."""
         x = self.best_x if which == "best" else np.clip(self.mean, self.lower, self.upper)
         evals = self.history[-1].evaluations if self.history else 0
-        return self.demo.with_policy(self.policy.with_vector(x), f"{self.demo.name}-cma-{which}",
+        return self.demo.with_policy(self.policy_for(x), f"{self.demo.name}-cma-{which}",
                                      f"CMA-ES ({which}) from {self.demo.name}, stage {self.stage}, "
                                      f"{len(self.history)} generations, {evals} episodes, seed {self.config.seed}.")
 

@@ -31,6 +31,7 @@ class Generation:
     best_success: float       # of the generation's best candidate
     optimizer_s: float        # time in ask/tell
     generation_s: float
+    skipped: int = 0          # conditions not searched on: the fixed earlier stages failed there (only_stage)
 
 
 def history_rows(history: list[Generation]) -> list[dict]:

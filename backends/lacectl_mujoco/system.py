@@ -580,16 +580,17 @@ class MuJoCoShoeSystem(ShoeSystem):
         return max(0.0, -float(self.data.contact.dist[:n].min())) if n else 0.0
 
     def save_state(self):
-        """A branch point: MuJoCo's whole integration state (warm start included) and the controllers',
-        so a restore continues bitwise as the run that went on from here."""
-        state = np.empty(mujoco.mj_stateSize(self.model, self._spec))
-        mujoco.mj_getState(self.model, self.data, state, self._spec)
-        return (state, self._time, [sp.state() for sp in self.setpoints])
+        """A branch point: a copy of MuJoCo's whole data (the solver's warm start, and the positions it last
+        computed from, included) and the controllers', so a restore continues bitwise as the run that went on
+        from here. (mj_setState and mj_forward would not: forward overwrites the warm start and recomputes the
+        body positions at the new qpos, where a run that goes on still holds the last step's.)"""
+        data = mujoco.MjData(self.model)
+        mujoco.mj_copyData(data, self.model, self.data)
+        return (data, self._time, [sp.state() for sp in self.setpoints])
 
     def restore_state(self, state) -> None:
-        s, t, sps = state
-        mujoco.mj_setState(self.model, self.data, s, self._spec)
-        mujoco.mj_forward(self.model, self.data)
+        data, t, sps = state
+        mujoco.mj_copyData(self.data, self.model, data)
         self._time = t
         for sp, st in zip(self.setpoints, sps):
             sp.set_state(st)

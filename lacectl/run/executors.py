@@ -33,6 +33,7 @@ from typing import Iterator, Protocol
 
 from lacectl.errors import ConfigError, MissingExtraError, WorkerError
 from lacectl.sim.scene import SceneConfig
+from lacectl.run.branches import Branch, BranchPoints
 from lacectl.run.rollout import rollout
 from lacectl.sim.backends import make_system
 
@@ -45,6 +46,12 @@ class Job:
     condition: object          # InitialCondition, or None for the nominal start
     task: object               # lacectl.task.Task
     pose_every: float | None = None   # sim seconds between the poses a replay draws (None: per move only)
+    branch: Branch | None = None      # its first moves are shared with other jobs: run them once (lacectl.run.branches)
+
+    def __post_init__(self):
+        if self.branch is not None and self.pose_every is not None:
+            raise ConfigError(f"job {self.index}: pose_every = {self.pose_every!r} with a branch point; an episode "
+                              f"continued from one keeps its poses per move only (pose_every None)")
 
 
 @dataclass
@@ -53,6 +60,7 @@ class JobOutput:
     error: str
     worker: str              # who ran it: "pid/episode number on that worker's system"
     wall_time: float
+    branch: str = ""         # "made" (ran the shared first moves and saved the state), "reused", "" (no branch)
 
 
 class Executor(Protocol):
@@ -91,16 +99,40 @@ class _EpisodeRunner:
     def __init__(self, backend: str, scene: dict | None, system=None):
         self.system = system or make_system(backend, SceneConfig.from_dict(scene) if scene else SceneConfig())
         self.count = 0
+        self.branches = BranchPoints()
 
     def run(self, job: Job) -> JobOutput:
         self.count += 1
         t0 = time.perf_counter()
+        how = ""
         try:
-            traj = rollout(self.system, job.policy, job.condition, task=job.task, pose_every=job.pose_every)
+            if job.branch is None:
+                traj = rollout(self.system, job.policy, job.condition, task=job.task, pose_every=job.pose_every)
+            else:
+                traj, how = self.branches.rollout(self.system, job)
             err = ""
         except Exception:   # a bug in a policy must not end a long run; report it per episode
             traj, err = None, traceback.format_exc(limit=3)
-        return JobOutput(traj, err, f"{os.getpid()}/{self.count}", time.perf_counter() - t0)
+        return JobOutput(traj, err, f"{os.getpid()}/{self.count}", time.perf_counter() - t0, how)
+
+
+def take_job(queue: deque, mine: set, others: list) -> Job:
+    """The job an idle worker runs next, taken from `queue`: the first with no branch point or one this worker
+    made (`mine`: keys), else the first whose branch point no other worker made (it makes it), else the first
+    (it makes that one again rather than wait). The worker's key is added to `mine`."""
+    pick = None
+    for i, job in enumerate(queue):
+        b = job.branch
+        if b is None or b.key in mine:
+            pick = i
+            break
+        if pick is None and not any(b.key in o for o in others):
+            pick = i
+    job = queue[pick or 0]
+    del queue[pick or 0]
+    if job.branch is not None:
+        mine.add(job.branch.key)
+    return job
 
 
 class _Retries:
@@ -199,6 +231,7 @@ class _Process:
         child.close()
         self.ready = False
         self.job = None
+        self.branches: set = set()       # the branch points this worker made (lacectl.run.branches)
 
 
 class ProcessExecutor(SerialExecutor):
@@ -224,7 +257,7 @@ class ProcessExecutor(SerialExecutor):
         while queue or any(w.job is not None for w in self._pool):
             for w in self._pool:
                 if w.ready and w.job is None and queue:
-                    w.job = queue.popleft()
+                    w.job = take_job(queue, w.branches, [o.branches for o in self._pool if o is not w])
                     w.conn.send(w.job)
             ready = set(wait([w.conn for w in self._pool] + [w.process.sentinel for w in self._pool]))
             for i, w in enumerate(self._pool):
@@ -358,9 +391,11 @@ class RayExecutor(SerialExecutor):
             self._actors.append(self._new_actor())
         running = {}   # object ref -> (actor slot, job)
         idle = list(range(len(self._actors)))
+        made = [set() for _ in self._actors]      # per slot, the branch points its actor made
         while queue or running:
             while idle and queue:
-                slot, job = idle.pop(), queue.popleft()
+                slot = idle.pop()
+                job = take_job(queue, made[slot], [m for i, m in enumerate(made) if i != slot])
                 running[self._actors[slot].run.remote(job)] = (slot, job)
             done, _ = ray.wait(list(running), num_returns=1)
             slot, job = running.pop(done[0])
@@ -369,6 +404,7 @@ class RayExecutor(SerialExecutor):
                 out = ray.get(done[0])
             except ray.exceptions.RayActorError as err:
                 self._actors[slot] = self._new_actor()
+                made[slot] = set()
                 out = retries.lost(job, type(err).__name__)
                 if out is None:
                     queue.appendleft(job)

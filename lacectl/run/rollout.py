@@ -88,7 +88,7 @@ class EpisodeLoop:
     def fail(self, why: str) -> None:
         """End the episode here with reason `why`."""
         self.trajectory.failures.append(why)
-        self._finish()
+        self.finish()
 
     def step(self, move, info=None):
         """Execute one move (a Move or its (2, 4) / (8,) numbers), keeping `info` (the policy's, plain data) with it
@@ -132,10 +132,11 @@ class EpisodeLoop:
             if not ok:
                 traj.failures.append(f"stage {stage}: {why}")
         if self.done:
-            self._finish()
+            self.finish()
         return obs, res
 
-    def _finish(self):
+    def finish(self):
+        """End the episode here: every stage not judged counts as failed, the cost is scored."""
         self.ended = True
         for stage in self.task.stage_ends:
             self.trajectory.success.setdefault(stage, False)
@@ -152,9 +153,14 @@ def rollout(system, policy, ic=None, *, task: Task | None = None, callback=None,
     loop = EpisodeLoop(system, task, callback, pose_every)
     obs = loop.start(ic)
     policy.reset(obs, system)
-    while not loop.done:
+    return play(loop, policy, obs)
+
+
+def play(loop: EpisodeLoop, policy, obs, until: int | None = None) -> Trajectory:
+    """Step `policy` in `loop` from observation `obs` until the episode ends, or `until` moves are done."""
+    while not loop.done and (until is None or loop.t < until):
         try:
-            move, info = _move_and_info(policy.act(obs, loop.t, system))
+            move, info = _move_and_info(policy.act(obs, loop.t, loop.system))
         except (MoveError, PolicyError) as e:
             loop.fail(f"move {loop.t}: invalid move: {e}")
             break
