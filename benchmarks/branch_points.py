@@ -79,7 +79,8 @@ def main():
     print("| from | wall time | episodes/s |\n|---|---|---|")
     for k in times:
         print(f"| {k} | {best[k]:.1f} s | {episodes / best[k]:.2f} |")
-    print(f"speed-up {result['speed_up']:.2f}x; fitness {'bitwise the same' if same else f'differs by up to {gap:.3g}'}")
+    agree = "bitwise the same" if same else f"differs by up to {gap:.3g}"
+    print(f"speed-up {result['speed_up']:.2f}x; fitness {agree}")
     print(f"wrote {OUT / name}")
 
 
