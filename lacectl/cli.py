@@ -34,6 +34,7 @@ from lacectl.sim.frames import FrameRecorder
 from lacectl.sim.inputs import InitialCondition
 from lacectl.sim.scene import SceneConfig
 from lacectl.task.conditions import resolve_conditions, sample_conditions
+from lacectl.task.cost import DemonstrationCost
 from lacectl.task.knots import FIRST_THROW_LINK
 from lacectl.task.success import FIRST_THROW_REACH, tie_numbers
 from lacectl.task.task import STAGES, Task
@@ -233,13 +234,18 @@ def cmd_search(args) -> int:
     with _executor(args, backend) as ex:
         search = CMAPolicySearch(args.policy, stage=args.stage, samples=args.samples,
                                  conditions=args.fixed_conditions, failure_penalty=args.penalty, executor=ex,
-                                 config=config, out=args.out, only_stage=args.only_stage,
+                                 config=config, out=args.out, only_stage=args.only_stage, cost=_search_cost(args.cost),
                                  branch_points=not args.from_reset)
         _search(search, args)
     out = Path(args.out)
     print(f"wrote {out / 'best.yaml'}, {out / 'mean.yaml'}, {out / 'history.csv'}, {out / 'convergence.png'}\n"
           f"judge it on the benchmark: lacectl benchmark --policy {out / 'best.yaml'} {out / 'mean.yaml'}")
     return 0
+
+
+def _search_cost(cost: str):
+    """--cost: 'default' (the shipped eq. 4.1 cost), 'throw' (the topological ThrowCost) or a cost file."""
+    return cost if cost in ("default", "throw") else DemonstrationCost.load(cost)
 
 
 def _search(search, args) -> None:
@@ -438,6 +444,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--sigma0", type=_positive, default=0.02, help="CMA-ES's initial step size, in the policy's units")
     s.add_argument("--no-elitist", action="store_true", help="plain (mu/mu_w, lambda) selection")
     s.add_argument("--penalty", type=float, default=0.0, help="added to the fitness per failed episode")
+    s.add_argument("--cost", default="default", help="the fitness's cost: default (eq. 4.1 against the shipped "
+                   "references of the backend and stage), throw (topological: the first throw's linking integral "
+                   "and distance to the shoe top) or a cost file from `lacectl cost`")
     s.add_argument("--only-stage", action="store_true", help="search only --stage's own moves, the earlier stages "
                    "kept as the demonstration has them and run once per condition (a branch point) for all its "
                    "candidates; conditions where they fail are reported, not searched on")

@@ -36,7 +36,7 @@ from lacectl.run.executors import Job, executor_for
 from lacectl.search_checkpoint import CHECKPOINT, Checkpoint
 from lacectl.search_log import Generation, history_rows, plot_convergence, recorded_backend, write_history
 from lacectl.task.conditions import resolve_conditions, sample_conditions
-from lacectl.task.cost import DemonstrationCost
+from lacectl.task.cost import DemonstrationCost, ThrowCost
 
 __all__ = ["CHECKPOINT", "CMAPolicySearch", "CMASearch", "Generation", "SearchConfig", "recorded_backend"]
 
@@ -194,7 +194,9 @@ class CMAPolicySearch(CMASearch):
 
     Each generation draws `samples` initial conditions (or uses the fixed `conditions`), runs every
     candidate from each of them, and scores a candidate by its mean summed demonstration cost
-    (eq. 4.1) plus `failure_penalty` per failed episode.
+    (eq. 4.1; or, with cost='throw', the topological ThrowCost of its final state) plus `failure_penalty`
+    per failed episode. With `only_stage`, only `stage`'s own moves are searched, from branch points
+    (lacectl.run.branches) unless `branch_points` is False.
     """
 
     def __init__(self, demonstration="open-loop", *, stage=1, samples: int = 4, conditions=None,
@@ -214,7 +216,7 @@ class CMAPolicySearch(CMASearch):
         if not np.isfinite(failure_penalty) or failure_penalty < 0:
             raise ConfigError(f"failure_penalty = {failure_penalty!r}: must be finite and >= 0")
         self.failure_penalty = float(failure_penalty)
-        self.cost = DemonstrationCost.resolve(cost, backend, stage)
+        self.cost = DemonstrationCost.resolve(cost, backend, max(self.demo.stage_ends(stage)), throw=True)
         if self.cost is None:
             raise ConfigError(f"no demonstration cost for backend {backend!r}, stage {stage!r}: "
                              f"build one with `lacectl cost` and pass it as cost=")
@@ -225,7 +227,8 @@ class CMAPolicySearch(CMASearch):
         fp = {"policy": self.demo.name, "kind": self.policy.kind, "stage": str(stage), "samples": self.samples,
               "fixed_conditions": None if self.fixed is None else [c.label for c in self.fixed],
               "failure_penalty": self.failure_penalty, "backend": backend,
-              **({"fixed_moves": self.fixed_moves} if self.fixed_moves else {})}
+              **({"fixed_moves": self.fixed_moves} if self.fixed_moves else {}),
+              **({"cost": "throw"} if isinstance(self.cost, ThrowCost) else {})}
         super().__init__(self.policy.vector[searched], lo[searched], hi[searched], self._objective, config, out, fp)
 
     def _fixed_moves(self, stage) -> int:

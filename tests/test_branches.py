@@ -12,7 +12,7 @@ from lacectl.run.branches import Branch, branch_for
 from lacectl.run.executors import Job, SerialExecutor, take_job
 from lacectl.search import CMAPolicySearch, SearchConfig
 from lacectl.task.conditions import load_condition_set
-from lacectl.task.cost import DemonstrationCost
+from lacectl.task.cost import DemonstrationCost, ThrowCost
 
 LIFTS, MISSES = 0, 4        # MuJoCo's open-loop demonstration lifts both laces from benchmark-0, not from benchmark-4
 
@@ -118,3 +118,11 @@ def test_only_stage_needs_an_earlier_stage_to_keep(short):
         CMAPolicySearch(short, stage=1, only_stage=True, executor="serial")
     with pytest.raises(ConfigError, match="name the stage to search"):
         CMAPolicySearch(short, stage="all", only_stage=True, executor="serial")
+
+
+def test_a_search_scores_with_the_throw_cost_when_asked(short):
+    s = CMAPolicySearch(short, stage=2, only_stage=True, cost="throw", executor="serial")
+    assert isinstance(s.cost, ThrowCost) and s.fingerprint["cost"] == "throw" and s.fingerprint["fixed_moves"] == 4
+    assert CMAPolicySearch(short, stage=2, executor="serial").cost.meta["stage"] == "2"    # shipped mujoco-stage2
+    with pytest.raises(ConfigError, match="cost = 'knot': expected 'default', 'throw', a DemonstrationCost"):
+        CMAPolicySearch(short, stage=2, cost="knot", executor="serial")

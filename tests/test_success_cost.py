@@ -1,10 +1,15 @@
 """Topological tie check on hand-built curves, and the demonstration cost."""
+import copy
+
+import knot_curves as kc
 import numpy as np
 import pytest
 
-from lacectl.task.cost import DemonstrationCost
+from lacectl.sim.scene import SceneConfig
+from lacectl.task.cost import DIVERGED_COST, DemonstrationCost, ThrowCost
+from lacectl.task.knots import whole_lace
 from lacectl.run.trajectory import Trajectory
-from lacectl.task.success import crossings, gauss_word, laces_wrap
+from lacectl.task.success import crossings, gauss_word, laces_wrap, shoe_top
 
 
 def twisted_pair(half_turns, n=200, radius=0.05, length=1.0, handed=1):
@@ -99,3 +104,21 @@ def test_the_shoe_point_the_halves_share_is_not_a_crossing():
     assert keypoints.shape == (55, 3) and (keypoints[27] == 0).all()
     assert len(crossings(left, right, (0, 0, 1))) == 1
     assert not tie_success(SimpleNamespace(keypoints=keypoints))
+
+
+@pytest.mark.parametrize("turns, lo, hi", [(0.0, 0.9, 1.1), (0.5, 0.2, 0.5), (1.0, 0.0, 0.0), (2.0, 0.0, 0.0)])
+def test_the_throw_cost_measures_how_far_a_throw_is_from_made(stage1, turns, lo, hi):
+    """0 where stage 2's check passes (wrapped once or twice at the shoe top); about 1 for laces hanging apart;
+    between for a single crossing; a throw made far from the shoe pays for the distance; NaN is divergence."""
+    top = shoe_top(SceneConfig.from_dict(stage1.meta["scene"]))
+
+    def ending_with(keypoints):
+        t = copy.deepcopy(stage1)
+        t.observations[-1].keypoints = keypoints
+        return ThrowCost().of_episode(t)[0]
+    lace = whole_lace(*kc.two_laces(turns, shoe_top=0.0)) + top
+    assert lo <= ending_with(lace) <= hi
+    if turns == 1.0:
+        assert 0.9 < ending_with(lace + [0.0, 0.0, 0.3]) <= 2.0        # 0.3 m above the shoe top: 0.15 past the reach
+        assert ending_with(lace * np.nan) == DIVERGED_COST
+    assert ThrowCost().of_episode(stage1)[0] > 0.9                        # after the lift the laces are apart

@@ -14,6 +14,8 @@ import numpy as np
 
 from lacectl.errors import ConfigError, FileFormatError
 from lacectl.files import npz_json, read_npz
+from lacectl.sim.scene import SceneConfig
+from lacectl.task.success import FIRST_THROW_LINK, FIRST_THROW_REACH, MID, check_first_throw, shoe_top
 
 
 DIVERGED_COST = 1e6   # the cost of a state that is no longer finite
@@ -91,15 +93,19 @@ class DemonstrationCost:
         return cls.load(path) if path.is_file() else None
 
     @classmethod
-    def resolve(cls, cost, backend: str, stage) -> "DemonstrationCost | None":
+    def resolve(cls, cost, backend: str, stage, *, throw: bool = False) -> "DemonstrationCost | ThrowCost | None":
         """What a run scores with, from what its caller gave: 'default' (the shipped one for `backend` and
-        `stage`, None where none ships), a DemonstrationCost as is, or None (no cost). Anything else is refused
-        the same way at every entry point (evaluate, the search, the env)."""
-        if isinstance(cost, cls) or cost is None:
+        `stage`, None where none ships), a DemonstrationCost as is, or None (no cost); with `throw` (a search's
+        fitness) also 'throw' or a ThrowCost. Anything else is refused the same way at every entry point
+        (evaluate, the search, the env)."""
+        if isinstance(cost, cls) or cost is None or (throw and isinstance(cost, ThrowCost)):
             return cost
         if isinstance(cost, str) and cost == "default":
             return cls.shipped(backend, stage)
-        raise ConfigError(f"cost = {cost!r}: expected 'default', a DemonstrationCost or None")
+        if throw and isinstance(cost, str) and cost == "throw":
+            return ThrowCost()
+        also = "'throw', " if throw else ""
+        raise ConfigError(f"cost = {cost!r}: expected 'default', {also}a DemonstrationCost or None")
 
     @classmethod
     def load(cls, path) -> "DemonstrationCost":
@@ -110,3 +116,25 @@ class DemonstrationCost:
             return cls(f["references"], meta)
         except (ValueError, TypeError) as e:          # ConfigError included
             raise FileFormatError(f"cost {path}: {e}") from e
+
+
+class ThrowCost:
+    """A topological cost of the first throw, the distance the thesis wished for ("more topological or
+    task-specific", section 4.2): of an episode's final state, how far the laces' |linking integral| falls short
+    of a throw, in units of FIRST_THROW_LINK, plus how much farther from the shoe top than FIRST_THROW_REACH they
+    come closest, in units of that reach (at most 2). It is 0 exactly where stage 2's check passes, and knows
+    neither a demonstration nor the moves: only the knot."""
+    horizon = 1
+    meta = {"cost": "throw"}
+
+    def of_episode(self, traj) -> tuple[float, float, list]:
+        """(final, total, per step) as DemonstrationCost.of_episode gives them; here all three the final state's."""
+        obs = traj.observations[-1]
+        if not np.all(np.isfinite(obs.y)):
+            return DIVERGED_COST, DIVERGED_COST, [DIVERGED_COST]
+        scene = SceneConfig.from_dict(traj.meta["scene"]) if traj.meta.get("scene") else SceneConfig()
+        r = check_first_throw(obs.keypoints, shoe_top(scene), FIRST_THROW_REACH, shoe_index=MID)
+        short = max(0.0, FIRST_THROW_LINK - abs(r.linking)) / FIRST_THROW_LINK
+        far = min(2.0, max(0.0, r.distance - FIRST_THROW_REACH) / FIRST_THROW_REACH)
+        c = float(short + far)
+        return c, c, [c]
