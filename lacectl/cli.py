@@ -444,9 +444,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--sigma0", type=_positive, default=0.02, help="CMA-ES's initial step size, in the policy's units")
     s.add_argument("--no-elitist", action="store_true", help="plain (mu/mu_w, lambda) selection")
     s.add_argument("--penalty", type=float, default=0.0, help="added to the fitness per failed episode")
-    s.add_argument("--cost", default="default", help="the fitness's cost: default (eq. 4.1 against the shipped "
-                   "references of the backend and stage), throw (topological: the first throw's linking integral "
-                   "and distance to the shoe top) or a cost file from `lacectl cost`")
+    s.add_argument("--cost", default="default", help="the fitness's cost: default: eq. 4.1 against the "
+                   "shipped references of the backend and stage; throw: topological, the first throw's linking "
+                   "integral and distance to the shoe top; or a cost file from `lacectl cost`")
     s.add_argument("--only-stage", action="store_true", help="search only --stage's own moves, the earlier stages "
                    "kept as the demonstration has them and run once per condition (a branch point) for all its "
                    "candidates; conditions where they fail are reported, not searched on")

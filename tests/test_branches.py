@@ -13,6 +13,7 @@ from lacectl.run.executors import Job, SerialExecutor, take_job
 from lacectl.search import CMAPolicySearch, SearchConfig
 from lacectl.task.conditions import load_condition_set
 from lacectl.task.cost import DemonstrationCost, ThrowCost
+from lacectl.task.task import Task
 
 LIFTS, MISSES = 0, 4        # MuJoCo's open-loop demonstration lifts both laces from benchmark-0, not from benchmark-4
 
@@ -126,3 +127,18 @@ def test_a_search_scores_with_the_throw_cost_when_asked(short):
     assert CMAPolicySearch(short, stage=2, executor="serial").cost.meta["stage"] == "2"    # shipped mujoco-stage2
     with pytest.raises(ConfigError, match="cost = 'knot': expected 'default', 'throw', a DemonstrationCost"):
         CMAPolicySearch(short, stage=2, cost="knot", executor="serial")
+
+
+@pytest.mark.slow
+def test_pybullets_branch_points_last_until_its_next_reset_and_are_made_again(demo):
+    """PyBullet starts a new client at reset, where its saved states end: the branch point is made again, and a
+    continuation from it is bitwise the one before (every continuation starts from a restore)."""
+    policy, task = demo.policy(1).truncated(3), Task(moves=3)
+    c0, c1 = load_condition_set("benchmark")[:2]
+    b0, b1 = (branch_for(policy, 2, c, task) for c in (c0, c1))
+    with SerialExecutor("pybullet") as ex:
+        out = list(ex.run([Job(0, policy, c0, task, branch=b0), Job(1, policy, c0, task, branch=b0),
+                           Job(2, policy, c1, task, branch=b1), Job(3, policy, c0, task, branch=b0)]))
+    assert [o.branch for _, o in out] == ["made", "reused", "made", "made"]
+    first, again, last = out[0][1].trajectory, out[1][1].trajectory, out[3][1].trajectory
+    assert _same_episode(first, again) and _same_episode(first, last) and len(first.records) == 3

@@ -398,16 +398,18 @@ def test_a_malformed_search_history_names_the_file(tmp_path):
 @pytest.mark.parametrize("cost", ["defualt", "", 3.0])
 def test_every_entry_point_refuses_an_unknown_cost_the_same_way(cost):
     """evaluate, the search and the env all read `cost` through DemonstrationCost.resolve (the search and the env
-    took any string for the default before)."""
+    took any string for the default before); the search alone also takes 'throw'."""
     from lacectl.envs.shoe import ShoeEnv
     from lacectl.run.evaluation import evaluate
     from lacectl.search import CMAPolicySearch
     message = rf"cost = {cost!r}: expected 'default', a DemonstrationCost or None"
     for start in (lambda: evaluate("closed-loop", 1, executor="serial", cost=cost),
-                  lambda: CMAPolicySearch("open-loop", cost=cost, executor="serial"),
                   lambda: ShoeEnv(cost=cost)):
         with pytest.raises(ConfigError, match=message.replace("(", r"\(").replace(")", r"\)")):
             start()
+    search = rf"cost = {cost!r}: expected 'default', 'throw', a DemonstrationCost or None"   # it may score the knot
+    with pytest.raises(ConfigError, match=search.replace("(", r"\(").replace(")", r"\)")):
+        CMAPolicySearch("open-loop", cost=cost, executor="serial")
 
 
 @pytest.mark.slow

@@ -41,9 +41,12 @@ def branch_for(policy, moves: int, condition, task) -> Branch:
     """The branch point after the first `moves` moves of a parametric `policy` from `condition` (None: the
     nominal start) in `task`: its key is a digest of the moves' numbers and structure, the condition and the
     stages the task judges within those moves."""
-    if not hasattr(policy, "truncated") or not 1 <= moves < len(policy):
-        raise ConfigError(f"branch after {moves!r} moves: expected a parametric policy with more moves than that "
-                          f"(this one: {type(policy).__name__})")
+    if not hasattr(policy, "truncated"):
+        raise ConfigError(f"branch points need a parametric policy (its first moves fixed numbers), not "
+                          f"{type(policy).__name__}")
+    if not 1 <= moves < len(policy):
+        raise ConfigError(f"branch after {moves!r} moves: expected 1 to {len(policy) - 1} (the policy has "
+                          f"{len(policy)} moves)")
     first = policy.truncated(moves)
     h = hashlib.sha256()
     for part in (first.kind, repr(first._structure()), repr(sorted((s, e) for s, e in task.stage_ends.items()
