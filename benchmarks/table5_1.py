@@ -55,6 +55,7 @@ def main():
         for m, ckpt in ckpts.items():
             tc = ckpt["train_config"]
             label = f"{tc['steps']}-step" + ("+action" if "action" in tc["augment"] else "")
+            label += f"-seed{tc['seed']}" if tc.get("seed") else ""     # a model retrained from another seed
             configs.append((label, AISMPC.from_checkpoint(m, horizon=tc["steps"], demonstration=demo.name), m))
         for label, policy, path in configs:
             res_path = OUT / f"{label}.json"
@@ -67,7 +68,7 @@ def main():
             failed = sum(not i["success"] for i in infos)
             solve = [i["solve_time"] for i in infos if i["success"]]
             rows.append({"policy": label, "successes": res.successes(), "episodes": res.n,
-                         "thesis": THESIS.get(label),
+                         "thesis": THESIS.get(label.split("-seed")[0]),
                          "mean_total_cost": float(np.mean([e.total_cost for e in res.episodes])),
                          "failed_solves": failed, "solves": len(infos),
                          "median_solve_ms": float(np.median(solve) * 1e3) if solve else None,

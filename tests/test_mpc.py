@@ -61,6 +61,39 @@ def test_casadi_export_equals_torch():
         assert abs(float(cost(zc)) - float(ct)) < 1e-6 * max(1.0, abs(float(ct)))
 
 
+def numpy_condensing(ais, H):
+    """Eq. 5.13 condensed by hand (z_{i+1} = A^i z_1 + Phi_i U): the cross-check of the CasADi-built QP."""
+    A, B, C, n, k = ais.A, ais.B, ais.C, ais.latent, ais.act_dim
+    powers = [np.eye(n)]
+    for _ in range(H):
+        powers.append(A @ powers[-1])
+    N = powers[1:]
+    Phi = [np.hstack([powers[i - 1 - j] @ B if j < i else np.zeros((n, k)) for j in range(H)])
+           for i in range(1, H + 1)]
+    return ({m: 2 * sum(P.T @ C @ P for P in Phi[:m]) for m in range(1, H + 1)},
+            {m: 2 * sum(P.T @ C @ Nm for P, Nm in zip(Phi[:m], N[:m])) for m in range(1, H + 1)})
+
+
+@pytest.mark.parametrize("which", ["linear", "trained-size"])
+def test_the_qp_casadi_condenses_is_the_one_condensed_by_hand(which):
+    if which == "linear":
+        ais, H = linear_ais(), 5
+    else:
+        torch.manual_seed(1)
+        m = AISModel(ModelConfig(horizon=7)).double()
+        with torch.no_grad():
+            m.A.add_(0.02 * torch.randn(100, 100))
+        ais, H = ExportedAIS.from_model(m), 7
+    hess, grad_z = mpc_module.condensed_from_casadi(ais, H)
+    ref_h, ref_g = numpy_condensing(ais, H)
+    assert sorted(hess) == list(range(1, H + 1))
+    for m in hess:
+        scale = max(np.abs(ref_h[m]).max(), np.abs(ref_g[m]).max())
+        assert np.abs(hess[m] - ref_h[m]).max() <= 1e-12 * scale and np.abs(grad_z[m] - ref_g[m]).max() <= 1e-12 * scale
+    qp = LatentQP(ais, np.zeros((ais.horizon, ais.act_dim)), horizon=H)
+    assert all(np.array_equal(qp.hess[m], hess[m]) for m in hess)             # what the controller solves with
+
+
 def test_qp_equals_the_closed_form_when_no_bound_is_active():
     ais = linear_ais()
     qp = LatentQP(ais, np.zeros((5, 2)), horizon=5, du=100.0, u_max=1000.0)

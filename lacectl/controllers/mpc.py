@@ -8,15 +8,16 @@ At move t, with z_1 = sigma(y_t, t) and the shrinking horizon h = min(T, t + H)
 
 The latents are eliminated (condensed form), leaving a QP in the moves alone
 with box bounds: z_{i+1} = A^i z_1 + Phi_i U. Its Hessian for each m and the
-map from z_1 to its gradient are computed once. The moves are scaled,
+map from z_1 to its gradient are computed once, by CasADi's derivatives of the exported
+dynamics and cost (`condensed_from_casadi`). The moves are scaled,
 v = (u - u_bar) / du, so the solver sees a well-conditioned box [-1, 1].
 
 Solvers (`solver=`, one class each in lacectl.controllers.qp, built once per LatentQP):
 - "osqp" (default): OSQP set up once per planned-move count m (H setups, at
   construction); each move updates q and the bounds in place and solves, then an
   exact active-set step finishes from OSQP's answer (OSQP's own tolerance is loose
-  against these ill-conditioned problems; see lacectl.controllers.qp). Imports
-  neither CasADi nor qpsolvers.
+  against these ill-conditioned problems; see lacectl.controllers.qp). Solves
+  without CasADi or qpsolvers (CasADi condenses the QP once, at construction).
 - "casadi-osqp": the same QP through CasADi's conic interface. It is built once,
   but each call hands over the Hessian again and OSQP refactors it; measured
   about 5x slower than "osqp" (benchmarks/mpc.py), which is why it is not the default.
@@ -94,7 +95,8 @@ class ExportedAIS:
         return self.B.shape[1]
 
     def casadi_functions(self):
-        """(sigma(y, t_onehot), psi(z, u), c(z)) as casadi.Function; the encoder is an expression of its weights."""
+        """(sigma(y, t_onehot), psi(z, u), c(z)) as casadi.Function: the encoder an SX expression of its weights,
+        the latent dynamics and cost MX expressions of their matrices."""
         import casadi as ca
         y = ca.SX.sym("y", len(self.y_mean))
         onehot = ca.SX.sym("t_onehot", self.horizon + 1)
@@ -103,8 +105,8 @@ class ExportedAIS:
             x = ca.mtimes(ca.DM(W), x) + ca.DM(b)
             if k < len(self.weights) - 1:
                 x = ca.fmax(x, 0)
-        z = ca.SX.sym("z", self.latent)
-        u = ca.SX.sym("u", self.act_dim)
+        z = ca.MX.sym("z", self.latent)      # MX: A, B and C stay matrices, so their derivatives stay cheap
+        u = ca.MX.sym("u", self.act_dim)
         sigma = ca.Function("sigma", [y, onehot], [x], ["y", "t_onehot"], ["z"])
         psi = ca.Function("psi", [z, u], [ca.mtimes(ca.DM(self.A), z) + ca.mtimes(ca.DM(self.B), u)],
                           ["z", "u"], ["z_next"])
@@ -131,6 +133,26 @@ class SolveInfo:
     used: str = "mpc"                                      # "mpc", or "demonstration" after a failed solve
 
 
+def condensed_from_casadi(ais: ExportedAIS, H: int) -> tuple[dict, dict]:
+    """Eq. 5.13 condensed, from the CasADi export: for m = 1..H moves planned, the Hessian of
+    J_m = sum_{i <= m} c(z_{i+1}) in the moves U = (u_1, ..., u_H), and the map from z_1 to its gradient in U
+    at U = 0, where z_{i+1} = psi(z_i, u_i). CasADi's derivatives of the exported psi and c give both, so the
+    CasADi model is the one source of the controller; J_m is quadratic, so both are constants, computed once."""
+    import casadi as ca
+    _, psi, cost = ais.casadi_functions()
+    n, k = ais.latent, ais.act_dim
+    z1, U = ca.MX.sym("z1", n), ca.MX.sym("U", H * k)
+    z, J, derivatives = z1, 0, []
+    for m in range(1, H + 1):
+        z = psi(z, U[(m - 1) * k:m * k])
+        J = J + cost(z)
+        g = ca.gradient(J, U)
+        derivatives += [ca.jacobian(g, U), ca.jacobian(g, z1)]
+    values = ca.Function("condensed", [z1, U], derivatives)(np.zeros(n), np.zeros(H * k))
+    return ({m: np.array(values[2 * m - 2]) for m in range(1, H + 1)},
+            {m: np.array(values[2 * m - 1]) for m in range(1, H + 1)})
+
+
 class LatentQP:
     """Eq. 5.13 for one model, horizon and reference moves: condensed once, solved per move.
 
@@ -152,20 +174,7 @@ class LatentQP:
             raise ValueError(f"du = {du!r}, u_max = {u_max!r}: must be positive")
         self.T, self.k, self.H = T, k, int(min(horizon, T))
         self.du, self.u_max = float(du), float(u_max)
-        A, B, C = ais.A, ais.B, ais.C
-        n, H = ais.latent, self.H
-        # z_{i+1} = A^i z_1 + sum_{j < i} A^{i-1-j} B u_j, i = 1..H ; u = u_bar + du * v
-        powers = [np.eye(n)]
-        for _ in range(H):
-            powers.append(A @ powers[-1])
-        N = [powers[i] for i in range(1, H + 1)]                             # z_1 -> z_{i+1}
-        Phi = [np.hstack([powers[i - 1 - j] @ B if j < i else np.zeros((n, k)) for j in range(H)])
-               for i in range(1, H + 1)]                                     # U -> z_{i+1}
-        self.hess, self.grad_z = {}, {}
-        for m in range(1, H + 1):
-            P = sum(Ph.T @ C @ Ph for Ph in Phi[:m])
-            self.hess[m] = 2 * P
-            self.grad_z[m] = 2 * sum(Ph.T @ C @ Nm for Ph, Nm in zip(Phi[:m], N[:m]))
+        self.hess, self.grad_z = condensed_from_casadi(ais, self.H)
         self.solver = solver
         self.solver_options = dict(solver_options or {})
         self._qp_solver = None
