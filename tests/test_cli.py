@@ -104,6 +104,16 @@ def test_search_command_checkpoints_resumes_and_its_best_policy_benchmarks(tmp_p
     assert "pybullet-closed-loop-cma-best" in capsys.readouterr().out
 
 
+def test_search_only_stage_and_its_cost_reach_the_search(tmp_path, capsys):
+    """--only-stage without an earlier stage, and an unreadable --cost file, are clear errors naming them."""
+    assert main(["search", "--backend", "mujoco", "--only-stage", "--stage", "1", "--executor", "serial",
+                 "--out", str(tmp_path / "s")]) == 2
+    assert "only_stage with stage 1: no earlier stage to keep fixed" in capsys.readouterr().err
+    assert main(["search", "--backend", "mujoco", "--stage", "2", "--cost", str(tmp_path / "none.npz"),
+                 "--executor", "serial", "--out", str(tmp_path / "s")]) == 2
+    assert "none.npz" in capsys.readouterr().err
+
+
 def test_the_thesis_figure_stands_only_beside_its_own_setting():
     from lacectl.run.tables import thesis_row
     from lacectl.controllers.demonstration import Demonstration
