@@ -363,10 +363,12 @@ def main():
     print("\n| method | episodes spent | training wall time | held-out MuJoCo | held-out PyBullet |")
     print("|---|---|---|---|---|")
     search = ROOT / "benchmarks" / "results" / "search" / "tables.json"
-    cma = json.loads(search.read_text())["runs"].get("open-loop-n4", {}) if search.exists() else {}
+    tables = json.loads(search.read_text()) if search.exists() else {}
+    cma = tables.get("runs", {}).get("open-loop-n4", {})
+    searched_on = tables.get("budget", {}).get("backend", "pybullet")      # tables before Dec 17 ran on PyBullet
     for name, r in rows.items():
         tr = summary["training"].get(name)
-        spent = f"{tr['episodes']}" if tr else (f"{cma['episodes']} (PyBullet)" if name.startswith("cmaes") and cma
+        spent = f"{tr['episodes']}" if tr else (f"{cma['episodes']} ({searched_on})" if name.startswith("cmaes") and cma
                                                 else "-")
         wall = (f"{tr['train_wall_s'] / 60:.1f} min" if tr else
                 f"{cma['search_wall_s'] / 60:.1f} min" if name.startswith("cmaes") and cma else "-")

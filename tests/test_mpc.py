@@ -301,7 +301,8 @@ def test_osqp_equals_bounded_least_squares_on_a_trained_model():
             r = lsq_linear(M, -c, bounds=(lo, hi), method="bvls", tol=1e-15, lsq_solver="exact")
             assert 0 < np.sum(r.active_mask != 0) < len(lo)   # neither interior nor a vertex
             best = qp.predicted_costs(z1, ub + mpc.du * r.x.reshape(ub.shape)).sum()
-            assert abs(best - np.sum((M @ r.x + c) ** 2)) < 1e-9 * best
+            # the same cost two ways, equal to rounding of the terms it cancels (the cost at u_bar, sum c^2)
+            assert abs(best - np.sum((M @ r.x + c) ** 2)) < 1e-9 * max(best, np.sum(c ** 2))
             U, info = qp.solve(z1, t)
             got = qp.predicted_costs(z1, U).sum()
             assert info.success and info.status == "solved" and abs(got - best) <= 1e-3 * best, (t, got, best)
@@ -334,7 +335,8 @@ def test_make_solver_names_the_known_solvers():
 
 
 @pytest.mark.slow
-def test_the_default_solver_imports_neither_casadi_nor_qpsolvers_nor_the_ais_package():
+def test_the_default_solver_imports_neither_qpsolvers_nor_the_ais_package():
+    """CasADi condenses the QP (the controller's one source) once; solving needs neither qpsolvers nor lacectl.ais."""
     code = f"""
 import sys
 from types import SimpleNamespace
@@ -347,7 +349,7 @@ print(sorted(m for m in ("casadi", "qpsolvers", "lacectl.ais") if m in sys.modul
 """
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert r.returncode == 0, r.stderr
-    assert r.stdout.strip().splitlines()[-1] == "[]"
+    assert r.stdout.strip().splitlines()[-1] == "['casadi']"
 
 
 def test_controllers_import_no_layer_above_them():
@@ -370,7 +372,7 @@ def test_controllers_import_no_layer_above_them():
 
 def test_aismpc_knows_its_task_and_backend():
     mpc = AISMPC.from_checkpoint(MODELS / "7step" / "best.pt", horizon=3)
-    assert mpc.stage_ends == {1: 7} and mpc.backend == "pybullet" and mpc.name == "ais-mpc-H3"
+    assert mpc.stage_ends == {1: 7} and mpc.backend == "mujoco" and mpc.name == "ais-mpc-H3"   # shipped: MuJoCo's
     assert Task.for_policy(mpc).stage_ends == {1: 7} and len(mpc) == 7
     plain = AISMPC(linear_ais(), np.zeros((5, 2)), horizon=3)
     assert plain.stage_ends == {1: 5} and plain.backend == ""
@@ -381,12 +383,12 @@ def test_aismpc_knows_its_task_and_backend():
 @pytest.mark.slow
 def test_evaluate_runs_aismpc_without_being_told_the_stages():
     import lacectl
-    if "pybullet" not in lacectl.available_backends():
-        pytest.skip("PyBullet is not installed")
+    if "mujoco" not in lacectl.available_backends():
+        pytest.skip("MuJoCo is not installed")
     from lacectl.run.evaluation import evaluate
     mpc = AISMPC.from_checkpoint(MODELS / "7step", horizon=7)
     r = evaluate(mpc, lacectl.load_condition_set("heldout")[:1], executor="serial")
-    assert r.backend == "pybullet" and set(r.episodes[0].success) == {1} and r.episodes[0].moves == 7
+    assert r.backend == "mujoco" and set(r.episodes[0].success) == {1} and r.episodes[0].moves == 7
     assert len(mpc.log) == 7 and all(s.success and s.used == "mpc" for s in mpc.log)
 
 

@@ -120,7 +120,7 @@ def test_the_shipped_models_load_with_the_weights_only_loader():
 
     from lacectl.ais.model import AISModel
     models = sorted((Path(__file__).resolve().parents[1] / "benchmarks/results/ais/models").glob("*/best.pt"))
-    assert len(models) == 4
+    assert len(models) == 5
     for p in models:
         torch.load(p, map_location="cpu", weights_only=True)
         AISModel.load(p)

@@ -9,7 +9,7 @@ used only where ok is true.
 Solvers (`name`):
 - "osqp" (default): OSQP set up once per m, q and the bounds updated in place at
   every solve, then `refine_box_qp` (below) finishes from OSQP's answer. The
-  default path imports neither CasADi nor qpsolvers.
+  solves need neither CasADi nor qpsolvers (CasADi builds the QP, once, in LatentQP).
 - "casadi-osqp": the same QP through CasADi's conic interface: built once, but
   every call hands over the Hessian again and OSQP refactors it.
 - "ipopt": CasADi's nlpsol with IPOPT, a general NLP solver, for comparison.
