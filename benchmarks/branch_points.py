@@ -5,7 +5,7 @@ candidates x --samples conditions, on --workers worker processes. From reset, ev
 again; from branch points, each condition's lift runs once and every candidate continues from its saved state.
 The two are timed interleaved (--rounds times each, best kept), in one process pool, and their fitnesses
 compared (bitwise the same on MuJoCo). Prints the figures with the host's load and writes
-benchmarks/results/branch_points[_<backend>].json.
+benchmarks/results/branch_points_<backend>_<policy>.json.
 Usage: python benchmarks/branch_points.py [--backend mujoco] [--policy closed-loop] [--popsize 10]
        [--samples 4] [--workers 2] [--rounds 3]
 """
@@ -72,7 +72,7 @@ def main():
         "same_fitness": same, "largest_fitness_gap": gap,
         "skipped_conditions": record["from branch points"].skipped,
         "optimizer_share": {k: round(g.optimizer_s / g.generation_s, 6) for k, g in record.items()}}
-    name = "branch_points.json" if args.backend == "mujoco" else f"branch_points_{args.backend}.json"
+    name = f"branch_points_{args.backend}_{args.policy}.json"
     (OUT / name).write_text(json.dumps(result, indent=1))
     print(f"\n{args.backend}, {args.policy}, stage 2 alone, {args.popsize} x {args.samples} episodes a generation, "
           f"{args.workers} workers, best of {args.rounds} (load {load[0]:.2f} before, {os.getloadavg()[0]:.2f} after)")
