@@ -5,9 +5,9 @@ conditions. A job with a `Branch` says so: its first `branch.moves` moves are th
 same key. The worker that runs the first such job saves the system's state after them
 (`ShoeSystem.save_state`) with the trajectory so far; every later job of that key restores it and plays only
 its own moves. Every continuation starts from a restore, the first one included, so each is bitwise the
-same whichever job made the branch point. On MuJoCo (whose saved state holds the solver's warm start) it is
-bitwise the episode run from reset; on PyBullet it can differ by about 1e-4 m, since Bullet's contact cache
-is not saved.
+same whichever job made the branch point. On MuJoCo (whose saved state is a copy of its whole data) it is
+bitwise the episode run from reset, as it was on Drake in one check (benchmark-0, 6 moves, 2 candidates); on
+PyBullet it can differ by about 1e-4 m, since Bullet's contact cache is not saved (in that check it did not).
 
 An episode whose first moves end it (a diverged simulation) or fail a stage judged within them stops there
 when `branch.stop_if_failed`: the later stages are not run, and the trajectory says why.
