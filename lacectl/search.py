@@ -221,8 +221,7 @@ class CMAPolicySearch(CMASearch):
             raise ConfigError(f"no demonstration cost for backend {backend!r}, stage {stage!r}: "
                              f"build one with `lacectl cost` and pass it as cost=")
         self.executor = executor          # opened by run() where it is a name
-        searched = slice(self.fixed_moves * self.policy.vector.size // len(self.policy), None)
-        self.searched = searched
+        self.searched = searched = slice(self.fixed_moves * self.policy.vector.size // len(self.policy), None)
         lo, hi = self.policy.bounds
         fp = {"policy": self.demo.name, "kind": self.policy.kind, "stage": str(stage), "samples": self.samples,
               "fixed_conditions": None if self.fixed is None else [c.label for c in self.fixed],
@@ -243,7 +242,7 @@ class CMAPolicySearch(CMASearch):
                               f"(only_stage False)")
         return max(earlier)
 
-    def policy_for(self, x) -> "object":
+    def policy_for(self, x):
         """The whole policy (fixed earlier moves, then the searched ones) of a search vector x."""
         v = self.policy.vector
         v[self.searched] = x

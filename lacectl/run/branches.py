@@ -89,7 +89,10 @@ class BranchPoints:
         self._saved.move_to_end(b.key)
         while len(self._saved) > self.size:
             self._saved.popitem(last=False)
-        setattr(self, how, getattr(self, how) + 1)
+        if how == "made":
+            self.made += 1
+        else:
+            self.reused += 1
         state, prefix = entry
         loop = EpisodeLoop(system, job.task)
         loop.trajectory = copy.deepcopy(prefix)
