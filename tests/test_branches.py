@@ -100,11 +100,15 @@ def test_a_stage_searched_from_branch_points_is_the_search_from_reset(short, muj
     bench = load_condition_set("benchmark")
     conds = [bench[LIFTS], bench[MISSES]]
 
-    def search(branch_points):
+    def search(branch_points, executor):
         return CMAPolicySearch(short, stage=2, only_stage=True, branch_points=branch_points, conditions=conds,
-                               cost=cost, executor=mujoco, failure_penalty=1.0,
+                               cost=cost, executor=executor, failure_penalty=1.0,
                                config=SearchConfig(popsize=3, generations=2, seed=5, sigma0=0.004)).run(progress=None)
-    a, b = search(True), search(False)
+    with SerialExecutor("mujoco") as fresh:                 # its own worker, so its branch points are this search's
+        a = search(True, fresh)
+        points = fresh._runner.branches
+        assert (points.made, points.reused) == (2, 10)      # 2 conditions' lifts run once; 12 episodes served
+    b = search(False, mujoco)
     assert a.x0.size == 16 and np.array_equal(a.x0, short.policy(2).vector[32:])     # only stage 2's moves
     assert a.checkpoint.told and all(np.array_equal(f, g) for f, g in zip(a.checkpoint.told, b.checkpoint.told))
     assert [g.skipped for g in a.history] == [1, 1] == [g.skipped for g in b.history]
