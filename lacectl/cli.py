@@ -36,6 +36,7 @@ from lacectl.sim.scene import SceneConfig
 from lacectl.task.conditions import resolve_conditions, sample_conditions
 from lacectl.task.cost import DemonstrationCost
 from lacectl.task.knots import FIRST_THROW_LINK
+from lacectl.task.randomization import Randomization, shipped_randomizations
 from lacectl.task.success import FIRST_THROW_REACH, tie_numbers
 from lacectl.task.task import STAGES, Task
 from lacectl.text import console_text
@@ -191,15 +192,17 @@ def cmd_benchmark(args) -> int:
     rows = []
     _, backend = resolve_demonstration(args.policy[0], args.backend)
     set_name, _ = resolve_conditions(args.conditions)
+    randomization = Randomization.resolve(args.randomize)
+    randomized = None if randomization is None else (randomization.name, args.randomize_seed)
     with RunLock(out / ".lock", f"--out {out}"), _resumable("--resume"), _executor(args, backend) as ex:
         for spec in args.policy:
             demo, _ = resolve_demonstration(spec, backend)
             print(f"{demo.name} ({demo.kind}, {len(demo.policy(args.stage))} moves), stage {args.stage}, "
                   f"conditions {args.conditions}, {ex.name} executor with {ex.workers} workers", flush=True)
-            stem = out / results_name(demo.name, args.stage, set_name)   # its episodes: <stem>.episodes.jsonl
+            stem = out / results_name(demo.name, args.stage, set_name, randomized)   # episodes: <stem>.episodes.jsonl
             res = evaluate(demo, args.conditions, stage=args.stage, executor=ex, keep_trajectories=args.keep,
                            pose_every=REPLAY_POSE_EVERY if args.keep else None, progress=Progress(), journal=stem,
-                           resume=args.resume)
+                           resume=args.resume, randomization=randomization, seed=args.randomize_seed)
             res.to_json(stem.with_suffix(".json"))
             res.to_csv(stem.with_suffix(".csv"))
             rows.append((res, thesis_row(demo, res, args.stage)))
@@ -235,7 +238,7 @@ def cmd_search(args) -> int:
         search = CMAPolicySearch(args.policy, stage=args.stage, samples=args.samples,
                                  conditions=args.fixed_conditions, failure_penalty=args.penalty, executor=ex,
                                  config=config, out=args.out, only_stage=args.only_stage, cost=_search_cost(args.cost),
-                                 branch_points=not args.from_reset)
+                                 branch_points=not args.from_reset, randomization=args.randomize)
         _search(search, args)
     out = Path(args.out)
     print(f"wrote {out / 'best.yaml'}, {out / 'mean.yaml'}, {out / 'history.csv'}, {out / 'convergence.png'}\n"
@@ -361,6 +364,8 @@ class _Help(argparse.HelpFormatter):
 
 STAGE_HELP = ", ".join(f"{k} ({v.name})" for k, v in STAGES.items()) + " or all (every stage)"
 SCENE_HELP = "scene YAML file (default: the built-in scene)"
+RANDOMIZE_HELP = (f"randomize each episode's physics, shoe and camera within the ranges of a shipped "
+                  f"randomization ({', '.join(shipped_randomizations())}) or a YAML file of ranges")
 
 
 def _executor_options(p):
@@ -422,6 +427,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "replay) into OUT/<policy>-stage<S>-<conditions>-trajectories/")
     b.add_argument("--resume", action="store_true", help="continue an interrupted benchmark: the episodes in its "
                    "journal, OUT/<policy>-stage<S>-<conditions>.episodes.jsonl, are not run again")
+    b.add_argument("--randomize", default=None, metavar="NAME|FILE", help=RANDOMIZE_HELP + "; condition i's draw "
+                   "from (--randomize-seed, 0, i). Results are named ...-randomized-NAME-SEED")
+    b.add_argument("--randomize-seed", type=int, default=0, help="seed of the --randomize draws")
     _executor_options(b)
     b.set_defaults(func=cmd_benchmark)
     r = sub.add_parser("replay", formatter_class=_Help, help="a saved trajectory as a 3-D replay: one self-contained "
@@ -452,7 +460,10 @@ def build_parser() -> argparse.ArgumentParser:
                    "candidates; conditions where they fail are reported, not searched on")
     s.add_argument("--from-reset", action="store_true", help="with --only-stage: run every candidate from reset "
                    "instead of from the branch points (the same fitness on MuJoCo, slower)")
-    s.add_argument("--seed", type=int, default=0, help="seed of CMA-ES and of the sampled conditions")
+    s.add_argument("--randomize", default=None, metavar="NAME|FILE", help=RANDOMIZE_HELP + "; each generation's "
+                   "condition j under its own draw, from (--seed, generation + 1, j), the same for every candidate")
+    s.add_argument("--seed", type=int, default=0, help="seed of CMA-ES, of the sampled conditions and of the "
+                   "--randomize draws")
     s.add_argument("--backend", default=None, help=backend_help)
     s.add_argument("--scene", default=None, help=SCENE_HELP)
     s.add_argument("--out", default="search", help="folder for checkpoint, history, plot and best policy")

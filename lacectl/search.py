@@ -35,7 +35,9 @@ from lacectl.run.branches import branch_for
 from lacectl.run.executors import Job, executor_for
 from lacectl.search_checkpoint import CHECKPOINT, Checkpoint
 from lacectl.search_log import Generation, history_rows, plot_convergence, recorded_backend, write_history
+from lacectl.sim.scene import SceneConfig
 from lacectl.task.conditions import resolve_conditions, sample_conditions
+from lacectl.task.randomization import Randomization, variations
 from lacectl.task.cost import DemonstrationCost, ThrowCost
 
 __all__ = ["CHECKPOINT", "CMAPolicySearch", "CMASearch", "Generation", "SearchConfig", "recorded_backend"]
@@ -196,12 +198,15 @@ class CMAPolicySearch(CMASearch):
     candidate from each of them, and scores a candidate by its mean summed demonstration cost
     (eq. 4.1; or, with cost='throw', the topological ThrowCost of its final state) plus `failure_penalty`
     per failed episode. With `only_stage`, only `stage`'s own moves are searched, from branch points
-    (lacectl.run.branches) unless `branch_points` is False.
+    (lacectl.run.branches) unless `branch_points` is False. With a `randomization` (lacectl.task.randomization:
+    a Randomization, a shipped name or a file), each generation's condition j also runs under its own draw of
+    the physics, the shoe and the camera, from (seed, generation + 1, j), the same for every candidate.
     """
 
     def __init__(self, demonstration="open-loop", *, stage=1, samples: int = 4, conditions=None,
                  failure_penalty: float = 0.0, cost="default", executor="process", backend: str | None = None,
-                 config: SearchConfig | None = None, out=None, only_stage: bool = False, branch_points: bool = True):
+                 config: SearchConfig | None = None, out=None, only_stage: bool = False, branch_points: bool = True,
+                 randomization=None):
         self.demo, backend = resolve_demonstration(demonstration, backend, **recorded_backends(executor, cost))
         self.backend = backend
         self.stage = stage
@@ -221,13 +226,15 @@ class CMAPolicySearch(CMASearch):
             raise ConfigError(f"no demonstration cost for backend {backend!r}, stage {stage!r}: "
                              f"build one with `lacectl cost` and pass it as cost=")
         self.executor = executor          # opened by run() where it is a name
+        self.randomization = Randomization.resolve(randomization)
         self.searched = searched = slice(self.fixed_moves * self.policy.vector.size // len(self.policy), None)
         lo, hi = self.policy.bounds
         fp = {"policy": self.demo.name, "kind": self.policy.kind, "stage": str(stage), "samples": self.samples,
               "fixed_conditions": None if self.fixed is None else [c.label for c in self.fixed],
               "failure_penalty": self.failure_penalty, "backend": backend,
               **({"fixed_moves": self.fixed_moves} if self.fixed_moves else {}),
-              **({"cost": "throw"} if isinstance(self.cost, ThrowCost) else {})}
+              **({"cost": "throw"} if isinstance(self.cost, ThrowCost) else {}),
+              **({"randomization": self.randomization.ranges} if self.randomization is not None else {})}
         super().__init__(self.policy.vector[searched], lo[searched], hi[searched], self._objective, config, out, fp)
 
     def _fixed_moves(self, stage) -> int:
@@ -254,14 +261,18 @@ class CMAPolicySearch(CMASearch):
             return self.fixed
         return sample_conditions(self.samples, [self.config.seed, generation], f"gen{generation}")
 
+    def variations_for(self, generation: int):
+        """The generation's randomization draws, one per condition (None each without a randomization)."""
+        return variations(self.randomization, self.config.seed, len(self.conditions_for(generation)), generation + 1)
+
     def _objective(self, generation, X):
-        conds = self.conditions_for(generation)
+        conds, draws = self.conditions_for(generation), self.variations_for(generation)
         policies = [self.policy_for(x) for x in X]
-        branches = [branch_for(policies[0], self.fixed_moves, c, self.task) if self.branch_points else None
-                    for c in conds]
+        branches = [branch_for(policies[0], self.fixed_moves, c, self.task, v) if self.branch_points else None
+                    for c, v in zip(conds, draws)]
         # condition-major: a worker runs the candidates of the branch point it made
-        jobs = [Job(i * len(conds) + j, p, c, self.task, branch=b)
-                for j, (c, b) in enumerate(zip(conds, branches)) for i, p in enumerate(policies)]
+        jobs = [Job(i * len(conds) + j, p, c, self.task, branch=b, variation=v)
+                for j, (c, b, v) in enumerate(zip(conds, branches, draws)) for i, p in enumerate(policies)]
         results = sorted(run_jobs(self._running_on, jobs, self.cost), key=lambda r: r.index)
         cost = np.array([r.total_cost for r in results]).reshape(len(X), len(conds))
         ok = np.array([r.succeeded for r in results]).reshape(len(X), len(conds))
@@ -289,6 +300,8 @@ class CMAPolicySearch(CMASearch):
 
     def run(self, resume: bool = False, progress=print) -> "CMAPolicySearch":
         with executor_for(self.executor, self.backend) as self._running_on:
+            if self.randomization is not None:
+                self.randomization.check(getattr(self._running_on, "scene", None) or SceneConfig())
             super().run(resume, progress)
         if self.out is not None and self.history:
             for which in ("best", "mean"):

@@ -6,6 +6,7 @@ import pytest
 from PIL import Image
 
 from lacectl.cli import main
+from lacectl.run.evaluation import Results
 
 
 @pytest.mark.slow
@@ -112,6 +113,18 @@ def test_search_only_stage_and_its_cost_reach_the_search(tmp_path, capsys):
     assert main(["search", "--backend", "mujoco", "--stage", "2", "--cost", str(tmp_path / "none.npz"),
                  "--executor", "serial", "--out", str(tmp_path / "s")]) == 2
     assert "none.npz" in capsys.readouterr().err
+
+
+def test_randomize_reaches_the_benchmark_and_the_search(tmp_path, capsys):
+    """--randomize: a bad name is a clear error listing the shipped ones; a good one runs the draws and names the
+    results file after them."""
+    for command in (["search", "--backend", "mujoco", "--out", str(tmp_path / "s")], ["benchmark"]):
+        assert main(command + ["--randomize", "windy", "--executor", "serial"]) == 2
+        assert "randomization 'windy'" in (err := capsys.readouterr().err) and "perception" in err
+    assert main(["benchmark", "--policy", "mujoco-closed-loop", "--conditions", "1", "--executor", "serial",
+                 "--randomize", "shoe", "--randomize-seed", "2", "--out", str(tmp_path / "b")]) == 0
+    saved = Results.from_json(tmp_path / "b" / "mujoco-closed-loop-stage1-benchmark1-randomized-shoe-2.json")
+    assert saved.randomization["seed"] == 2 and saved.episodes[0].variation["shoe_radius"] != 1.0
 
 
 def test_the_thesis_figure_stands_only_beside_its_own_setting():

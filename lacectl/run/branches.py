@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import copy
 import hashlib
+import weakref
 from collections import OrderedDict
 from dataclasses import dataclass
 
@@ -37,10 +38,11 @@ class Branch:
     stop_if_failed: bool = True
 
 
-def branch_for(policy, moves: int, condition, task) -> Branch:
+def branch_for(policy, moves: int, condition, task, variation=None) -> Branch:
     """The branch point after the first `moves` moves of a parametric `policy` from `condition` (None: the
-    nominal start) in `task`: its key is a digest of the moves' numbers and structure, the condition and the
-    stages the task judges within those moves."""
+    nominal start) in `task`, under `variation` (lacectl.task.randomization; None: none): its key is a digest
+    of the moves' numbers and structure, the condition, the variation and the stages the task judges within
+    those moves."""
     if not hasattr(policy, "truncated"):
         raise ConfigError(f"branch points need a parametric policy (its first moves fixed numbers), not "
                           f"{type(policy).__name__}")
@@ -51,7 +53,7 @@ def branch_for(policy, moves: int, condition, task) -> Branch:
     h = hashlib.sha256()
     for part in (first.kind, repr(first._structure()), repr(sorted((s, e) for s, e in task.stage_ends.items()
                                                                     if e <= moves)),
-                 "nominal" if condition is None else condition.label):
+                 "nominal" if condition is None else condition.label, "" if variation is None else variation.key):
         h.update(part.encode())
     h.update(np.ascontiguousarray(first.params, dtype=float).tobytes())
     if condition is not None:
@@ -65,8 +67,9 @@ def prefix_failed(traj: Trajectory, moves: int) -> bool:
 
 
 class BranchPoints:
-    """A worker's branch points, by key: the saved state (None where the first moves failed) and the
-    trajectory up to it. `made` and `reused` count how jobs were served."""
+    """A worker's branch points, by key: the saved state (None where the first moves failed), the
+    trajectory up to it and (weakly) the system it was saved on, the only one it restores to. `made` and
+    `reused` count how jobs were served."""
 
     def __init__(self, size: int = SAVED_PER_WORKER):
         self.size = int(size)
@@ -78,6 +81,8 @@ class BranchPoints:
         returns the trajectory and 'made' or 'reused'."""
         b = job.branch
         entry, how = self._saved.get(b.key), "reused"
+        if entry is not None and entry[0] is not None and entry[2]() is not system:   # saved on another system
+            entry = None
         if entry is not None and entry[0] is not None:
             try:
                 system.restore_state(entry[0])
@@ -93,8 +98,8 @@ class BranchPoints:
             self.made += 1
         else:
             self.reused += 1
-        state, prefix = entry
-        loop = EpisodeLoop(system, job.task)
+        state, prefix, _ = entry
+        loop = EpisodeLoop(system, job.task, variation=job.variation)
         loop.trajectory = copy.deepcopy(prefix)
         loop.ended = False
         if state is None:
@@ -104,12 +109,12 @@ class BranchPoints:
 
     def _make(self, system, job) -> tuple:
         b = job.branch
-        loop = EpisodeLoop(system, job.task)
+        loop = EpisodeLoop(system, job.task, variation=job.variation)
         obs = loop.start(job.condition)
-        job.policy.reset(obs, system)
+        job.policy.reset(*loop.seen(obs))
         traj = play(loop, job.policy, obs, until=b.moves)
         if loop.ended or (b.stop_if_failed and prefix_failed(traj, b.moves)):
-            return None, copy.deepcopy(traj)
+            return None, copy.deepcopy(traj), weakref.ref(system)
         state = system.save_state()
         system.restore_state(state)     # the first continuation starts from a restore, as every later one
-        return state, copy.deepcopy(traj)
+        return state, copy.deepcopy(traj), weakref.ref(system)

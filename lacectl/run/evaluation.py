@@ -27,7 +27,9 @@ from lacectl.run.journal import Journal, interrupted
 from lacectl.run.trajectory import Trajectory
 from lacectl.sim.backends import agreed_backend
 from lacectl.task.conditions import resolve_conditions
+from lacectl.sim.scene import SceneConfig
 from lacectl.task.cost import DIVERGED_COST, DemonstrationCost
+from lacectl.task.randomization import Randomization, variations
 from lacectl.task.task import Task
 
 POLICY_ALIASES = ("open-loop", "closed-loop")
@@ -49,6 +51,7 @@ class EpisodeResult:
     step_costs: list | None = None   # c_t for t = 0..horizon - 1
     max_grip_force: float | None = None     # N, the largest gripper-lace normal force (None: not measured)
     max_joint_excess: float | None = None   # rad past the lace joint limit, at worst (None: not measured)
+    variation: dict | None = None           # the episode's randomization draw (Variation.summary; None: none)
 
     @property
     def succeeded(self) -> bool:
@@ -72,6 +75,7 @@ class Results:
     wall_time: float
     episodes: list = field(default_factory=list)
     trajectories: dict = field(default_factory=dict, repr=False)   # index -> Trajectory, if kept
+    randomization: dict | None = None     # its ranges and seed, where the episodes were randomized
 
     @property
     def n(self) -> int:
@@ -127,7 +131,8 @@ class Results:
                 "episodes_per_s": round(self.n / self.wall_time, 4) if self.wall_time else None,
                 "sim_time_s": round(sum(e.sim_time for e in self.episodes), 3),
                 "max_grip_force_N": _worst(e.max_grip_force for e in self.episodes),
-                "max_joint_excess_rad": _worst(e.max_joint_excess for e in self.episodes)}
+                "max_joint_excess_rad": _worst(e.max_joint_excess for e in self.episodes),
+                **({} if self.randomization is None else {"randomization": self.randomization})}
 
     def to_json(self, path) -> None:
         data = {"summary": self.summary(), "episodes": [_jsonable(asdict(e)) for e in self.episodes]}
@@ -153,7 +158,7 @@ class Results:
         s = data["summary"]
         eps = [_episode(e, path, "results") for e in data["episodes"]]
         return cls(s["policy"], s["kind"], s["stage"], s["conditions"], s["backend"], s["executor"],
-                   s["workers"], s["wall_time_s"], eps)
+                   s["workers"], s["wall_time_s"], eps, randomization=s.get("randomization"))
 
 
 def _worst(values):
@@ -177,8 +182,9 @@ def _episode(d, path, what: str) -> EpisodeResult:
         raise FileFormatError(f"{what} {path}: not lacectl evaluation results ({type(e).__name__}: {e})") from e
 
 
-def results_name(policy: str, stage, conditions: str) -> str:
-    """The file name (no suffix) of a policy's results: '<policy>-stage<S>-<set>', one name per run.
+def results_name(policy: str, stage, conditions: str, randomized: tuple | None = None) -> str:
+    """The file name (no suffix) of a policy's results: '<policy>-stage<S>-<set>', one name per run, and
+    '-randomized-<name>-<seed>' after it for a randomized run (`randomized`: its randomization's name and seed).
 
     The set, from the label resolve_conditions gives it: 'benchmark' / 'heldout' as they are, 'benchmark[:N]'
     as 'benchmarkN', 'sample-SEED[:N]' (from 'sample:N:SEED') as 'sample-N-SEED', anything else (a file's stem)
@@ -194,7 +200,8 @@ def results_name(policy: str, stage, conditions: str) -> str:
         name = f"sample-{m[2]}-{m[1]}"
     else:
         name = f"file-{label}"
-    return f"{_safe(policy)}-stage{_safe(stage)}-{_safe(name)}"
+    suffix = "" if randomized is None else f"-randomized-{_safe(randomized[0])}-{_safe(randomized[1])}"
+    return f"{_safe(policy)}-stage{_safe(stage)}-{_safe(name)}{suffix}"
 
 
 def _safe(text) -> str:
@@ -305,7 +312,7 @@ def recorded_backends(executor, cost) -> dict:
 def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = None, executor="process",
              backend: str | None = None, cost="default", keep_trajectories: bool = False,
              pose_every: float | None = None, progress=None, name: str | None = None, journal=None,
-             resume: bool = False) -> Results:
+             resume: bool = False, randomization=None, seed: int = 0) -> Results:
     """Run `policy` from every condition and collect the results.
 
     policy: a Demonstration, 'open-loop' / 'closed-loop', a demonstration file (run through `stage`),
@@ -322,6 +329,8 @@ def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = Non
     (its trajectory, if kept, to `<stem>-trajectories/`), so an interrupted evaluation keeps what finished;
     `resume` continues that journal's evaluation (refused where it was another), running only the episodes it
     lacks. Without `resume`, the journal of an unfinished evaluation is refused, a finished one's replaced.
+    randomization: None, a Randomization, a shipped name ('default', 'physics', 'shoe', 'perception') or a
+    file (lacectl.task.randomization): condition i's episode runs under the draw from (seed, 0, i).
     """
     recorded = recorded_backends(executor, cost)
     if isinstance(policy, (Demonstration, str)):
@@ -334,12 +343,16 @@ def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = Non
         backend = agreed_backend(backend, policy=getattr(policy, "backend", ""), **recorded)
     set_name, conds = resolve_conditions(conditions)
     cost = DemonstrationCost.resolve(cost, backend, stage)
-    jobs = [Job(i, pol, c, task.without_cost(), pose_every if keep_trajectories else None)
-            for i, c in enumerate(conds)]
+    randomization = Randomization.resolve(randomization)
+    draws = variations(randomization, seed, len(conds))
+    jobs = [Job(i, pol, c, task.without_cost(), pose_every if keep_trajectories else None, variation=v)
+            for i, (c, v) in enumerate(zip(conds, draws))]
     t0 = time.perf_counter()
     trajectories = {} if keep_trajectories else None
     log = None
     with executor_for(executor, backend) as ex:
+        if randomization is not None:
+            randomization.check(getattr(ex, "scene", None) or SceneConfig())
         if journal is not None:
             path, folder = journal_paths(journal)
             run = {"policy": name or label, "kind": kind,
@@ -348,12 +361,15 @@ def evaluate(policy, conditions="benchmark", *, stage=1, task: Task | None = Non
                    "conditions_digest": fingerprint([c.offsets for c in conds]), "backend": backend,
                    "scene_digest": fingerprint(getattr(getattr(ex, "scene", None), "to_yaml", lambda: None)()),
                    "cost_digest": fingerprint(None if cost is None else cost.references),
-                   "trajectories": [keep_trajectories, pose_every if keep_trajectories else None]}
+                   "trajectories": [keep_trajectories, pose_every if keep_trajectories else None],
+                   **({} if randomization is None else {"randomization": fingerprint([randomization.ranges, seed])})}
             log = EpisodeLog(path, run, len(jobs), resume=resume, folder=folder if keep_trajectories else None)
         with log or nullcontext():
             results = run_jobs(ex, jobs, cost, progress, trajectories, log)
     return Results(name or label, kind, str(stage), set_name, backend, ex.name, ex.workers,
-                   time.perf_counter() - t0, results, trajectories or {})
+                   time.perf_counter() - t0, results, trajectories or {},
+                   None if randomization is None else {"name": randomization.name, **randomization.ranges,
+                                                       "seed": int(seed)})
 
 
 def run_jobs(executor, jobs: list[Job], cost=None, progress=None,
@@ -389,6 +405,7 @@ def run_jobs(executor, jobs: list[Job], cost=None, progress=None,
 
 def _result(job: Job, o, cost) -> EpisodeResult:
     label = job.condition.label if job.condition is not None else "nominal"
+    drawn = None if job.variation is None else job.variation.summary()
     traj = o.trajectory
     if traj is None:
         worst = None if cost is None else DIVERGED_COST
@@ -399,7 +416,8 @@ def _result(job: Job, o, cost) -> EpisodeResult:
     return EpisodeResult(job.index, label, dict(traj.success), traj.failure, final, total,
                          float(sum(traj.sim_time)), o.wall_time, len(traj.moves),
                          int(max(traj.max_contacts, default=0)), o.worker, steps,
-                         float(max(traj.max_grip_force, default=0.0)), float(max(traj.max_joint_excess, default=0.0)))
+                         float(max(traj.max_grip_force, default=0.0)), float(max(traj.max_joint_excess, default=0.0)),
+                         drawn)
 
 
 def build_demonstration_cost(demonstration, conditions, stage=1, **evaluate_options) -> DemonstrationCost:

@@ -25,7 +25,7 @@ import signal
 import sys
 import time
 import traceback
-from collections import deque
+from collections import OrderedDict, deque
 from contextlib import contextmanager
 from dataclasses import dataclass
 from multiprocessing.connection import wait
@@ -47,6 +47,7 @@ class Job:
     task: object               # lacectl.task.Task
     pose_every: float | None = None   # sim seconds between the poses a replay draws (None: per move only)
     branch: Branch | None = None      # its first moves are shared with other jobs: run them once (lacectl.run.branches)
+    variation: object = None          # lacectl.task.randomization.Variation: its physics, shoe and camera (None: none)
 
     def __post_init__(self):
         if self.branch is not None and self.pose_every is not None:
@@ -94,22 +95,39 @@ def _check_workers(workers):
 
 
 class _EpisodeRunner:
-    """A built system and the count of episodes it has run; what every worker holds."""
+    """A built system and the count of episodes it has run; what every worker holds. A job whose variation
+    changes the physics or the shoe runs on a system built for it, of which the last VARIED_SYSTEMS are kept."""
+    VARIED_SYSTEMS = 4
 
     def __init__(self, backend: str, scene: dict | None, system=None):
+        self.backend = backend
         self.system = system or make_system(backend, SceneConfig.from_dict(scene) if scene else SceneConfig())
         self.count = 0
         self.branches = BranchPoints()
+        self.varied: OrderedDict = OrderedDict()     # Variation.physics -> its system
+
+    def system_for(self, variation):
+        if variation is None or not variation.changes_physics:
+            return self.system
+        key = variation.physics
+        if key not in self.varied:
+            self.varied[key] = make_system(self.backend, variation.scene(self.system.scene))
+            while len(self.varied) > self.VARIED_SYSTEMS:
+                self.varied.popitem(last=False)[1].close()
+        self.varied.move_to_end(key)
+        return self.varied[key]
 
     def run(self, job: Job) -> JobOutput:
         self.count += 1
         t0 = time.perf_counter()
         how = ""
         try:
+            system = self.system_for(job.variation)
             if job.branch is None:
-                traj = rollout(self.system, job.policy, job.condition, task=job.task, pose_every=job.pose_every)
+                traj = rollout(system, job.policy, job.condition, task=job.task, pose_every=job.pose_every,
+                               variation=job.variation)
             else:
-                traj, how = self.branches.rollout(self.system, job)
+                traj, how = self.branches.rollout(system, job)
             err = ""
         except Exception:   # a bug in a policy must not end a long run; report it per episode
             traj, err = None, traceback.format_exc(limit=3)

@@ -20,6 +20,7 @@ import time
 import numpy as np
 
 from lacectl.errors import MoveError, PolicyError
+from lacectl.run.perception import sensed
 from lacectl.run.records import LacePoses, MoveRecord
 from lacectl.run.trajectory import Trajectory
 from lacectl.sim.inputs import Move
@@ -30,13 +31,16 @@ from lacectl.controllers.demonstration import Demonstration
 class EpisodeLoop:
     """A Task on a system, one move at a time: start(ic), then step(move) until `done`.
 
-    Every observation's lace link and gripper poses are kept (`Trajectory.links`), enough to redraw the
-    episode; with `pose_every` (sim seconds) poses between them too (`Trajectory.frames`), for a smooth replay."""
+    The system must be built for the episode's variation's physics, if any (`Variation.scene`); the loop
+    applies its perception (lacectl.run.perception.sensed) to what `seen` hands the policy. Every
+    observation's lace link and gripper poses are kept (`Trajectory.links`), enough to redraw the episode;
+    with `pose_every` (sim seconds) poses between them too (`Trajectory.frames`), for a smooth replay."""
 
-    def __init__(self, system, task: Task, callback=None, pose_every: float | None = None):
+    def __init__(self, system, task: Task, callback=None, pose_every: float | None = None, variation=None):
         if pose_every is not None and not (np.isfinite(pose_every) and pose_every > 0):
             raise ValueError(f"pose_every = {pose_every!r}: expected a positive number of sim seconds or None")
         self.system, self.task, self.callback, self.pose_every = system, task, callback, pose_every
+        self.variation = variation      # lacectl.task.randomization.Variation: what the policy sees (None: exact)
         self.trajectory = Trajectory()
         self.ended = True
         self._next_pose = 0.0
@@ -58,7 +62,8 @@ class EpisodeLoop:
             "backend": info.backend, "engine_version": info.version, "scene": self.system.scene.to_dict(),
             "stage_ends": {str(k): int(v) for k, v in self.task.stage_ends.items()}, "moves_planned": self.task.moves,
             "condition": "nominal" if ic is None else (ic.label or "unnamed"),
-            "offsets": None if ic is None else np.asarray(ic.offsets, dtype=float).tolist()})
+            "offsets": None if ic is None else np.asarray(ic.offsets, dtype=float).tolist(),
+            **({} if self.variation is None else {"variation": self.variation.summary()})})
         self._keep_poses()
         self.ended = False
         return obs
@@ -84,6 +89,10 @@ class EpisodeLoop:
             poses = LacePoses.of(system, self.t)
             self.trajectory.frames.append(poses)
             self._next_pose = max(self._next_pose + self.pose_every, poses.time + 0.5 * self.pose_every)
+
+    def seen(self, observation):
+        """(observation, system) as the policy sees them now (lacectl.run.perception)."""
+        return sensed(observation, self.system, self.variation, self.t)
 
     def fail(self, why: str) -> None:
         """End the episode here with reason `why`."""
@@ -145,14 +154,15 @@ class EpisodeLoop:
 
 
 def rollout(system, policy, ic=None, *, task: Task | None = None, callback=None,
-            pose_every: float | None = None) -> Trajectory:
+            pose_every: float | None = None, variation=None) -> Trajectory:
     """Run `policy` from initial condition `ic` in `task` (default: the task the policy names, or its
     moves with no stage judged); `callback(system)` is called at every setpoint update; `pose_every`
-    (sim seconds) keeps the poses between moves too, for a replay (see EpisodeLoop)."""
+    (sim seconds) keeps the poses between moves too, for a replay (see EpisodeLoop); `variation` (a
+    lacectl.task.randomization.Variation, its physics already in `system`) says what the policy sees."""
     task = Task.for_policy(policy) if task is None else task
-    loop = EpisodeLoop(system, task, callback, pose_every)
+    loop = EpisodeLoop(system, task, callback, pose_every, variation)
     obs = loop.start(ic)
-    policy.reset(obs, system)
+    policy.reset(*loop.seen(obs))
     return play(loop, policy, obs)
 
 
@@ -160,7 +170,8 @@ def play(loop: EpisodeLoop, policy, obs, until: int | None = None) -> Trajectory
     """Step `policy` in `loop` from observation `obs` until the episode ends, or `until` moves are done."""
     while not loop.done and (until is None or loop.t < until):
         try:
-            move, info = _move_and_info(policy.act(obs, loop.t, loop.system))
+            seen_obs, seen_system = loop.seen(obs)
+            move, info = _move_and_info(policy.act(seen_obs, loop.t, seen_system))
         except (MoveError, PolicyError) as e:
             loop.fail(f"move {loop.t}: invalid move: {e}")
             break
