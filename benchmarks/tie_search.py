@@ -4,7 +4,9 @@ Searches, each at the same budget (--generations x --popsize candidates x --samp
 the closed-loop demonstration as the start, a failed tie adding --penalty to the fitness:
 - stage2-cost: stage 2's moves alone from the lift's branch points, eq. 4.1 (the shipped stage-2 references);
 - stage2-throw: the same with the topological throw cost (ThrowCost: linking integral, distance to the shoe);
-- whole-cost: every move of the tie at once, from reset, eq. 4.1.
+- whole-cost: every move of the tie at once, from reset, eq. 4.1;
+- stage2-throw-randomized: stage2-throw with every episode's physics, shoe and camera drawn from the shipped
+  'default' randomization (lacectl.task.randomization), for the transfer to other engines (benchmarks/transfer.py).
 Each search's final mean (mean.yaml) and the demonstration itself are judged on the held-out set: full ties,
 lifts, worst force and joint excess, wall time. Resumable: each search checkpoints in its folder, each judged
 result is kept; rerun to continue. Writes benchmarks/results/tie_search_<backend>/ (per search its folder,
@@ -24,7 +26,8 @@ from lacectl.search import CHECKPOINT, CMAPolicySearch, SearchConfig
 
 SEARCHES = {"stage2-cost": dict(stage=2, only_stage=True, cost="default"),
             "stage2-throw": dict(stage=2, only_stage=True, cost="throw"),
-            "whole-cost": dict(stage="all", only_stage=False, cost="default")}
+            "whole-cost": dict(stage="all", only_stage=False, cost="default"),
+            "stage2-throw-randomized": dict(stage=2, only_stage=True, cost="throw", randomization="default")}
 
 
 def main():
