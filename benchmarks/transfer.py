@@ -1,0 +1,97 @@
+"""Robust to the engine and the shoe (issue 26 item 5): policies searched on MuJoCo, judged on every engine.
+
+Policies: MuJoCo's closed-loop demonstration and the final means of benchmarks/tie_search.py's stage-2 searches
+(stage2-throw: searched at the scene's own physics; stage2-throw-randomized: every search episode under the
+shipped 'default' randomization of physics, shoe and camera). Each is judged on full ties from the held-out
+conditions no search saw:
+- mujoco: MuJoCo at the scene's physics (the engine it trained on);
+- mujoco-randomized: MuJoCo, condition i under the 'default' randomization's draw from (seed 0, 0, i);
+- pybullet: PyBullet, all 100;
+- drake: Drake, the first --drake-conditions (40 by default; Drake is the slowest engine).
+Each judgement is cached in benchmarks/results/transfer/<policy>-<judge>.json and journaled as it runs (an
+interrupted one resumes where it stopped); table.md and summary.json gather them.
+Usage: python benchmarks/transfer.py [--policies demonstration stage2-throw stage2-throw-randomized]
+       [--judges mujoco mujoco-randomized pybullet drake] [--workers 2] [--drake-conditions 40] [--first 100]
+"""
+import argparse
+import json
+import os
+import time
+from pathlib import Path
+
+from lacectl import Demonstration
+from lacectl.run.evaluation import evaluate, journal_paths
+from lacectl.run.executors import ProcessExecutor
+from lacectl.task.conditions import load_condition_set
+
+RESULTS = Path(__file__).parent / "results"
+OUT = RESULTS / "transfer"
+POLICIES = {"demonstration": "mujoco-closed-loop",
+            "stage2-throw": RESULTS / "tie_search_mujoco" / "stage2-throw" / "mean.yaml",
+            "stage2-throw-randomized": RESULTS / "tie_search_mujoco" / "stage2-throw-randomized" / "mean.yaml"}
+JUDGES = {"mujoco": ("mujoco", None), "mujoco-randomized": ("mujoco", "default"), "pybullet": ("pybullet", None),
+          "drake": ("drake", None)}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--policies", nargs="+", choices=list(POLICIES), default=list(POLICIES))
+    ap.add_argument("--judges", nargs="+", choices=list(JUDGES), default=list(JUDGES))
+    ap.add_argument("--workers", type=int, default=None)
+    ap.add_argument("--drake-conditions", type=int, default=40)
+    ap.add_argument("--first", type=int, default=100, help="judge on the first N held-out conditions (a quick look)")
+    args = ap.parse_args()
+    OUT.mkdir(parents=True, exist_ok=True)
+    heldout = load_condition_set("heldout")[:args.first]
+    for judge in args.judges:
+        backend, randomization = JUDGES[judge]
+        conds = heldout[:args.drake_conditions] if backend == "drake" else heldout
+        with ProcessExecutor(workers=args.workers, backend=backend) as pool:
+            for name in args.policies:
+                path = OUT / f"{name}-{judge}.json"
+                if path.exists():
+                    continue
+                demo = Demonstration.load(str(POLICIES[name]))
+                stem = OUT / f"{name}-{judge}"
+                t = time.perf_counter()
+                # the policy itself, not its demonstration: a MuJoCo policy judged on another engine, as it is
+                res = evaluate(demo.policy("all"), conds, task=demo.task("all"), stage="all", backend=backend,
+                               executor=pool, cost=None, name=name, randomization=randomization, seed=0,
+                               journal=stem, resume=journal_paths(stem)[0].exists())
+                res.conditions = "heldout" if len(conds) == 100 else f"heldout[:{len(conds)}]"
+                res.to_json(path)
+                journal_paths(stem)[0].unlink()
+                print(f"{name} on {judge}: {res.successes()} / {res.n} full ties in {time.perf_counter() - t:.0f} s "
+                      f"(load {os.getloadavg()[0]:.1f})", flush=True)
+    write_table()
+
+
+def write_table():
+    rows = {}
+    for path in sorted(OUT.glob("*.json")):
+        if path.name == "summary.json":
+            continue
+        s = json.loads(path.read_text())["summary"]
+        name, judge = next((n, path.stem[len(n) + 1:]) for n in sorted(POLICIES, key=len, reverse=True)
+                           if path.stem.startswith(n + "-"))
+        rows.setdefault(name, {})[judge] = {k: s[k] for k in ("successes", "episodes", "conditions", "wall_time_s",
+                                                              "max_grip_force_N", "max_joint_excess_rad",
+                                                              "failures")}
+    (OUT / "summary.json").write_text(json.dumps(rows, indent=1))
+    lines = ["Full ties on held-out conditions no search saw; every policy searched (or derived) on MuJoCo. "
+             "mujoco-randomized: the 'default' randomization (physics, shoe, camera), seed 0. Cell: ties, worst "
+             "gripper-lace force, worst lace joint excess.", "",
+             "| policy | " + " | ".join(JUDGES) + " |", "|---|" + "---|" * len(JUDGES)]
+    for name in POLICIES:
+        cells = []
+        for judge in JUDGES:
+            r = rows.get(name, {}).get(judge)
+            cells.append("-" if r is None else f"{r['successes']} / {r['episodes']} ({r['max_grip_force_N']:.0f} N, "
+                                               f"{r['max_joint_excess_rad']:.2f} rad)")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    (OUT / "table.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
