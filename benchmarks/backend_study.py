@@ -7,8 +7,8 @@
   Tables 2.3 and 2.4): full-demo rate, stage 1 from nominal, and the
   open-loop stage-1 count on the first --conditions benchmark conditions;
 - the open-loop stage-1 count on all 100 benchmark conditions (all cores).
-Rates are measured on one core. Writes benchmarks/results/backend_study.json,
-rate_vs_links.png and contact_params.md.
+Rates are measured on one core, beside the engine's yardstick (yardstick.py: the host's speed that day).
+Writes benchmarks/results/backend_study.json, rate_vs_links.png and contact_params.md.
 Usage: python benchmarks/backend_study.py [--backend pybullet mujoco] [--conditions 20]
        [--only links params benchmark] [--keys timestep ...]
 """
@@ -25,6 +25,7 @@ from lacectl.controllers.demonstration import Demonstration
 from lacectl.run.evaluation import evaluate
 from lacectl.run.executors import ProcessExecutor
 from lacectl.plots import pyplot, save
+from yardstick import host_load, yardstick
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--backend", nargs="+", default=sorted(lacectl.available_backends()))
@@ -180,6 +181,9 @@ def main():
         r = results.setdefault(b, {})
         if "links" in args.only:
             one_core()
+            r["yardstick"] = {**yardstick(b), "load": host_load()}     # the host's speed beside the rates
+            print(f"  {b} yardstick {r['yardstick']['real_time_factor']:.2f}x (load {r['yardstick']['load']})",
+                  flush=True)
             r["links"] = links(b)
         if "params" in args.only:
             one_core()
