@@ -4,7 +4,8 @@ Policies: MuJoCo's closed-loop demonstration and the final means of benchmarks/t
 (stage2-throw: searched at the scene's own physics; stage2-throw-randomized: every search episode under the
 shipped 'default' randomization of physics, shoe and camera). Each is judged on full ties from the held-out
 conditions no search saw:
-- mujoco: MuJoCo at the scene's physics (the engine it trained on);
+- mujoco: MuJoCo at the scene's physics (the engine it trained on; tie_search's own judgement of the policy,
+  benchmarks/results/tie_search_mujoco/<policy>-heldout.json, where it made one: the same run);
 - mujoco-randomized: MuJoCo, condition i under the 'default' randomization's draw from (seed 0, 0, i);
 - pybullet: PyBullet, all 100;
 - drake: Drake, the first --drake-conditions (40 by default; Drake is the slowest engine).
@@ -16,6 +17,7 @@ Usage: python benchmarks/transfer.py [--policies demonstration stage2-throw stag
 import argparse
 import json
 import os
+import shutil
 import time
 from pathlib import Path
 
@@ -26,9 +28,10 @@ from lacectl.task.conditions import load_condition_set
 
 RESULTS = Path(__file__).parent / "results"
 OUT = RESULTS / "transfer"
+TIE_SEARCH = RESULTS / "tie_search_mujoco"
 POLICIES = {"demonstration": "mujoco-closed-loop",
-            "stage2-throw": RESULTS / "tie_search_mujoco" / "stage2-throw" / "mean.yaml",
-            "stage2-throw-randomized": RESULTS / "tie_search_mujoco" / "stage2-throw-randomized" / "mean.yaml"}
+            "stage2-throw": TIE_SEARCH / "stage2-throw" / "mean.yaml",
+            "stage2-throw-randomized": TIE_SEARCH / "stage2-throw-randomized" / "mean.yaml"}
 JUDGES = {"mujoco": ("mujoco", None), "mujoco-randomized": ("mujoco", "default"), "pybullet": ("pybullet", None),
           "drake": ("drake", None)}
 
@@ -50,6 +53,10 @@ def main():
             for name in args.policies:
                 path = OUT / f"{name}-{judge}.json"
                 if path.exists():
+                    continue
+                judged = TIE_SEARCH / f"{name}-heldout.json"
+                if judge == "mujoco" and args.first == 100 and judged.exists():    # the same run: tie_search's own
+                    shutil.copyfile(judged, path)
                     continue
                 demo = Demonstration.load(str(POLICIES[name]))
                 stem = OUT / f"{name}-{judge}"
