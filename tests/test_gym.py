@@ -295,3 +295,26 @@ def test_an_agent_policy_runs_through_evaluate_on_both_backends_as_in_the_env(tm
     (tmp_path / "x.npz").write_bytes(b"not a zip")
     with pytest.raises(FileFormatError, match="agent policy .*x.npz: unreadable"):
         AgentPolicy.load(tmp_path / "x.npz")
+
+
+def test_a_randomized_env_draws_each_episode_from_its_seed_and_shows_the_camera():
+    """MuJoCo, stage 1: a reset's draw comes from the env's generator (the same seed, the same shoe, physics and
+    camera); the agent sees the camera's keypoints, the reward is the true state's."""
+    env = gymnasium.make("lacectl/Shoe-v0", backend="mujoco", stage=1, randomization="default")
+    plain = gymnasium.make("lacectl/Shoe-v0", backend="mujoco", stage=1)
+    obs, info = env.reset(seed=5, options={"condition": 0})
+    again, info2 = env.reset(seed=5, options={"condition": 0})
+    other, info3 = env.reset(seed=6, options={"condition": 0})
+    exact, _ = plain.reset(options={"condition": 0})
+    assert info["variation"] == info2["variation"] != info3["variation"] and np.array_equal(obs, again)
+    assert env.unwrapped.loop.system.scene.lace.friction == pytest.approx(0.5 * info3["variation"]["lace_friction"])
+    env.reset(seed=5, options={"condition": 0})
+    assert env.unwrapped.loop.system.scene.lace.friction == pytest.approx(0.5 * info["variation"]["lace_friction"])
+    keypoint_error = (obs - exact)[:165]
+    assert 0.001 < np.std(keypoint_error) < 0.05 and np.array_equal(obs[165:], exact[165:])   # the arms are exact
+    demo = env.unwrapped.demonstration.policy(1)
+    obs, reward, *_ = env.step(demo.params[0].reshape(8).astype(np.float32))
+    true_y = env.unwrapped.loop.trajectory.observations[-1].y
+    assert reward == pytest.approx(env.unwrapped.task.reward(true_y, 1)) and not np.allclose(obs[:165], true_y[:165])
+    env.close()
+    plain.close()

@@ -82,7 +82,10 @@ truncated. At the end `info["is_success"]` says whether every stage's check pass
 `backend` ("pybullet", "mujoco"; default the demonstration's, else pybullet), `stage` (1, 2
 or "all"), `scene` (a SceneConfig), `demonstration` (default the backend's open-loop one:
 it sets the task and the residual's reference moves), `cost` ("default", a
-DemonstrationCost or None), `render_mode` ("rgb_array"); to `gymnasium.make` also
+DemonstrationCost or None), `render_mode` ("rgb_array"), `randomization` (None, a Randomization, a
+shipped name such as "default" or a file: each reset draws the episode's physics, shoe and camera
+from the env's generator; the observation is then the camera's estimate, the reward the true
+state's; info["variation"] at reset says what was drawn); to `gymnasium.make` also
 `action_mode` and `residual_range` (ResidualActions').
 The simulator is built once per env, on first use (so `gymnasium.make_vec(...,
 vectorization_mode="async")` builds one per sub-env and none in the parent); `build_id`
@@ -111,6 +114,7 @@ from lacectl.sim.scene import SceneConfig
 from lacectl.sim.spec import ACT_DIM, ACT_NAMES, GRIPPER_ROTATION, MOVE_FIELDS, OBS_DIM
 from lacectl.task.conditions import NAMED_SETS, ROTATION_RANGE, TRANSLATION_RANGE, load_condition_set
 from lacectl.task.cost import DemonstrationCost
+from lacectl.task.randomization import Randomization
 
 ENV_ID = "lacectl/Shoe-v0"
 ACTION_MODES = ("move", "residual")
@@ -204,7 +208,8 @@ class ShoeEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
 
     def __init__(self, backend: str | None = None, stage: int | str = 1, scene: SceneConfig | None = None,
-                 demonstration: str | None = None, cost="default", render_mode: str | None = None):
+                 demonstration: str | None = None, cost="default", render_mode: str | None = None,
+                 randomization=None):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ConfigError(f"render_mode = {render_mode!r}: expected None or one of {self.metadata['render_modes']}")
         self.render_mode = render_mode
@@ -215,7 +220,21 @@ class ShoeEnv(gym.Env):
         self.actions = ActionMap("move")
         self.action_space = self.actions.space
         self.observation_space = spaces.Box(*observation_bounds(), dtype=np.float32)
+        self.randomization = Randomization.resolve(randomization)
+        if self.randomization is not None:
+            self.randomization.check(self.scene)
         self._system, self._loop, self.build_id = None, None, None
+        self._varied = None         # (Variation.physics, its system): the last draw's, where it changed the physics
+
+    def _system_for(self, variation):
+        """The system an episode under `variation` runs on: the env's own, or one built for the draw's physics."""
+        if variation is None or not variation.changes_physics:
+            return self.system
+        if self._varied is None or self._varied[0] != variation.physics:
+            if self._varied is not None:
+                self._varied[1].close()
+            self._varied = (variation.physics, make_system(self.backend, variation.scene(self.scene)))
+        return self._varied[1]
 
     @property
     def system(self):
@@ -258,8 +277,14 @@ class ShoeEnv(gym.Env):
                 raise ConfigError(f"options['condition'] = {cond!r}: expected an InitialCondition or a {set_name} "
                                   f"index 0 to {len(conds) - 1}")
             cond = conds[int(cond)]
+        variation = None if self.randomization is None else self.randomization.draw(
+            int(self.np_random.integers(2 ** 62)))
+        self._loop = EpisodeLoop(self._system_for(variation), self.task, variation=variation)
         obs = self.loop.start(cond)
-        return to_observation(obs.y), {"condition": cond.label, "contacts": obs.contacts}
+        info = {"condition": cond.label, "contacts": obs.contacts}
+        if variation is not None:
+            info["variation"] = variation.summary()
+        return to_observation(self.loop.seen(obs)[0].y), info
 
     def step(self, action):
         if self._loop is None or self.loop.done:
@@ -276,14 +301,17 @@ class ShoeEnv(gym.Env):
                 "move": move, "diverged": bool(res.diverged)}
         if done:
             info["is_success"] = traj.succeeded
-        return to_observation(obs.y), float(reward), done, False, info
+        return to_observation(self.loop.seen(obs)[0].y), float(reward), done, False, info
 
     def render(self):
         if self.render_mode == "rgb_array":
-            return self.system.render(320, 240)
+            return (self.system if self._loop is None else self._loop.system).render(320, 240)
         return None
 
     def close(self):
+        if self._varied is not None:
+            self._varied[1].close()
+            self._varied = None
         if self._system is not None:
             self._system.close()
             self._system, self._loop = None, None
