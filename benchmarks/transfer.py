@@ -10,13 +10,15 @@ conditions no search saw:
 - pybullet: PyBullet, all 100;
 - drake: Drake, the first --drake-conditions (40 by default; Drake is the slowest engine).
 Each judgement is cached in benchmarks/results/transfer/<policy>-<judge>.json and journaled as it runs (an
-interrupted one resumes where it stopped); table.md and summary.json gather them.
+interrupted one resumes where it stopped; with --first N or another --drake-conditions, -first<N> is added
+to the name); table.md and summary.json gather them, the run on more conditions where there are two.
 Usage: python benchmarks/transfer.py [--policies demonstration stage2-throw stage2-throw-randomized]
        [--judges mujoco mujoco-randomized pybullet drake] [--workers 2] [--drake-conditions 40] [--first 100]
 """
 import argparse
 import json
 import os
+import re
 import shutil
 import time
 from pathlib import Path
@@ -32,6 +34,7 @@ TIE_SEARCH = RESULTS / "tie_search_mujoco"
 POLICIES = {"demonstration": "mujoco-closed-loop",
             "stage2-throw": TIE_SEARCH / "stage2-throw" / "mean.yaml",
             "stage2-throw-randomized": TIE_SEARCH / "stage2-throw-randomized" / "mean.yaml"}
+DRAKE_CONDITIONS = 40      # Drake, the slowest engine, judges the first 40 held-out conditions (issue 26 item 7)
 JUDGES = {"mujoco": ("mujoco", None), "mujoco-randomized": ("mujoco", "default"), "pybullet": ("pybullet", None),
           "drake": ("drake", None)}
 
@@ -41,7 +44,7 @@ def main():
     ap.add_argument("--policies", nargs="+", choices=list(POLICIES), default=list(POLICIES))
     ap.add_argument("--judges", nargs="+", choices=list(JUDGES), default=list(JUDGES))
     ap.add_argument("--workers", type=int, default=None)
-    ap.add_argument("--drake-conditions", type=int, default=40)
+    ap.add_argument("--drake-conditions", type=int, default=DRAKE_CONDITIONS)
     ap.add_argument("--first", type=int, default=100, help="judge on the first N held-out conditions (a quick look)")
     args = ap.parse_args()
     OUT.mkdir(parents=True, exist_ok=True)
@@ -51,7 +54,8 @@ def main():
         conds = heldout[:args.drake_conditions] if backend == "drake" else heldout
         with ProcessExecutor(workers=args.workers, backend=backend) as pool:
             for name in args.policies:
-                path = OUT / f"{name}-{judge}.json"
+                full = DRAKE_CONDITIONS if backend == "drake" else 100
+                path = OUT / f"{name}-{judge}{'' if len(conds) == full else f'-first{len(conds)}'}.json"
                 if path.exists():
                     continue
                 judged = TIE_SEARCH / f"{name}-heldout.json"
@@ -59,7 +63,7 @@ def main():
                     shutil.copyfile(judged, path)
                     continue
                 demo = Demonstration.load(str(POLICIES[name]))
-                stem = OUT / f"{name}-{judge}"
+                stem = path.with_suffix("")
                 t = time.perf_counter()
                 # the policy itself, not its demonstration: a MuJoCo policy judged on another engine, as it is
                 res = evaluate(demo.policy("all"), conds, task=demo.task("all"), stage="all", backend=backend,
@@ -81,6 +85,9 @@ def write_table():
         s = json.loads(path.read_text())["summary"]
         name, judge = next((n, path.stem[len(n) + 1:]) for n in sorted(POLICIES, key=len, reverse=True)
                            if path.stem.startswith(n + "-"))
+        judge = re.sub(r"-first\d+$", "", judge)       # a quick look on the first N; the fuller run wins
+        if s["episodes"] <= rows.get(name, {}).get(judge, {}).get("episodes", 0):
+            continue
         rows.setdefault(name, {})[judge] = {k: s[k] for k in ("successes", "episodes", "conditions", "wall_time_s",
                                                               "max_grip_force_N", "max_joint_excess_rad",
                                                               "failures")}
