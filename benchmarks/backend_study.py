@@ -10,7 +10,7 @@
 Rates are measured on one core, beside the engine's yardstick (yardstick.py: the host's speed that day).
 Writes benchmarks/results/backend_study.json, rate_vs_links.png and contact_params.md.
 Usage: python benchmarks/backend_study.py [--backend pybullet mujoco] [--conditions 20]
-       [--only links params benchmark] [--keys timestep ...]
+       [--only links params benchmark] [--keys timestep ...]   (--only report: rewrite the figure and table alone)
 """
 import argparse
 import json
@@ -188,6 +188,7 @@ def main():
         if "params" in args.only:
             one_core()
             r["params"] = params(b, r.get("params", []))
+            r["params_run"] = f"{time.strftime('%Y-%m-%d')}, start at rest, the demonstration's {len(Demonstration.load(f'{b}-open-loop').full_policy)} moves"
         if "benchmark" in args.only:
             all_cores()
             r["benchmark"] = benchmark(b)
@@ -219,7 +220,7 @@ def main():
     for b, r in results.items():
         if "params" not in r:
             continue
-        lines += [f"## {b}", "", "| parameter | value | full demo rate | max contacts | penetration median, max "
+        lines += [f"## {b}", "", f"Measured {r.get('params_run', 'before the start at rest')}.", "", "| parameter | value | full demo rate | max contacts | penetration median, max "
                   "| joint angle max (updates over the limit) | stage 1 nominal | stage 1 benchmark (diverged) |",
                   "|---|---|---|---|---|---|---|---|"]
         for x in r["params"]:
