@@ -188,7 +188,8 @@ def main():
         if "params" in args.only:
             one_core()
             r["params"] = params(b, r.get("params", []))
-            r["params_run"] = f"{time.strftime('%Y-%m-%d')}, start at rest, the demonstration's {len(Demonstration.load(f'{b}-open-loop').full_policy)} moves"
+            moves = len(Demonstration.load(f"{b}-open-loop").full_policy)
+            r["params_run"] = f"{time.strftime('%Y-%m-%d')}, start at rest, the demonstration's {moves} moves"
         if "benchmark" in args.only:
             all_cores()
             r["benchmark"] = benchmark(b)
@@ -220,7 +221,8 @@ def main():
     for b, r in results.items():
         if "params" not in r:
             continue
-        lines += [f"## {b}", "", f"Measured {r.get('params_run', 'before the start at rest')}.", "", "| parameter | value | full demo rate | max contacts | penetration median, max "
+        lines += [f"## {b}", "", f"Measured {r.get('params_run', 'before the start at rest')}.", "",
+                  "| parameter | value | full demo rate | max contacts | penetration median, max "
                   "| joint angle max (updates over the limit) | stage 1 nominal | stage 1 benchmark (diverged) |",
                   "|---|---|---|---|---|---|---|---|"]
         for x in r["params"]:
