@@ -107,6 +107,7 @@ from gymnasium import spaces
 from lacectl.controllers.demonstration import resolve_demonstration
 from lacectl.controllers.policies import OpenLoopPolicy
 from lacectl.errors import ConfigError, MoveError
+from lacectl.run.executors import VariedSystems
 from lacectl.run.rollout import EpisodeLoop
 from lacectl.sim.backends import make_system
 from lacectl.sim.inputs import MAX_DISPLACEMENT, MAX_WIDTH_CHANGE, InitialCondition, Move
@@ -224,17 +225,7 @@ class ShoeEnv(gym.Env):
         if self.randomization is not None:
             self.randomization.check(self.scene)
         self._system, self._loop, self.build_id = None, None, None
-        self._varied = None         # (Variation.physics, its system): the last draw's, where it changed the physics
-
-    def _system_for(self, variation):
-        """The system an episode under `variation` runs on: the env's own, or one built for the draw's physics."""
-        if variation is None or not variation.changes_physics:
-            return self.system
-        if self._varied is None or self._varied[0] != variation.physics:
-            if self._varied is not None:
-                self._varied[1].close()
-            self._varied = (variation.physics, make_system(self.backend, variation.scene(self.scene)))
-        return self._varied[1]
+        self._varied = None         # VariedSystems: where a draw that changes the physics runs (the last one kept)
 
     @property
     def system(self):
@@ -279,7 +270,9 @@ class ShoeEnv(gym.Env):
             cond = conds[int(cond)]
         variation = None if self.randomization is None else self.randomization.draw(
             int(self.np_random.integers(2 ** 62)))
-        self._loop = EpisodeLoop(self._system_for(variation), self.task, variation=variation)
+        if self._varied is None:
+            self._varied = VariedSystems(self.backend, self.system, keep=1)
+        self._loop = EpisodeLoop(self._varied(variation), self.task, variation=variation)
         obs = self.loop.start(cond)
         info = {"condition": cond.label, "contacts": obs.contacts}
         if variation is not None:
@@ -310,7 +303,7 @@ class ShoeEnv(gym.Env):
 
     def close(self):
         if self._varied is not None:
-            self._varied[1].close()
+            self._varied.close()
             self._varied = None
         if self._system is not None:
             self._system.close()

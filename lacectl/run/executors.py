@@ -94,28 +94,41 @@ def _check_workers(workers):
     return int(workers)
 
 
-class _EpisodeRunner:
-    """A built system and the count of episodes it has run; what every worker holds. A job whose variation
-    changes the physics or the shoe runs on a system built for it, of which the last VARIED_SYSTEMS are kept."""
-    VARIED_SYSTEMS = 4
+class VariedSystems:
+    """The systems a randomization's draws run on: `base` for a draw that changes only the camera (or for no
+    draw), else one built for the draw's physics and shoe (Variation.scene), of which the last `keep` are kept
+    (the older ones closed)."""
 
-    def __init__(self, backend: str, scene: dict | None, system=None):
-        self.backend = backend
-        self.system = system or make_system(backend, SceneConfig.from_dict(scene) if scene else SceneConfig())
-        self.count = 0
-        self.branches = BranchPoints()
+    def __init__(self, backend: str, base, keep: int = 4):
+        self.backend, self.base, self.keep = backend, base, int(keep)
         self.varied: OrderedDict = OrderedDict()     # Variation.physics -> its system
 
-    def system_for(self, variation):
+    def __call__(self, variation):
         if variation is None or not variation.changes_physics:
-            return self.system
+            return self.base
         key = variation.physics
         if key not in self.varied:
-            self.varied[key] = make_system(self.backend, variation.scene(self.system.scene))
-            while len(self.varied) > self.VARIED_SYSTEMS:
+            self.varied[key] = make_system(self.backend, variation.scene(self.base.scene))
+            while len(self.varied) > self.keep:
                 self.varied.popitem(last=False)[1].close()
         self.varied.move_to_end(key)
         return self.varied[key]
+
+    def close(self) -> None:
+        """Close the systems built for draws (the base is its owner's)."""
+        while self.varied:
+            self.varied.popitem()[1].close()
+
+
+class _EpisodeRunner:
+    """A built system and the count of episodes it has run; what every worker holds. A job whose variation
+    changes the physics or the shoe runs on a system built for it (VariedSystems: the last 4 kept)."""
+
+    def __init__(self, backend: str, scene: dict | None, system=None):
+        self.system = system or make_system(backend, SceneConfig.from_dict(scene) if scene else SceneConfig())
+        self.count = 0
+        self.branches = BranchPoints()
+        self.system_for = VariedSystems(backend, self.system)
 
     def run(self, job: Job) -> JobOutput:
         self.count += 1
