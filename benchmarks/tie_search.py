@@ -6,7 +6,10 @@ the closed-loop demonstration as the start, a failed tie adding --penalty to the
 - stage2-throw: the same with the topological throw cost (ThrowCost: linking integral, distance to the shoe);
 - whole-cost: every move of the tie at once, from reset, eq. 4.1;
 - stage2-throw-randomized: stage2-throw with every episode's physics, shoe and camera drawn from the shipped
-  'default' randomization (lacectl.task.randomization), for the transfer to other engines (benchmarks/transfer.py).
+  'default' randomization (lacectl.task.randomization), for the transfer to other engines (benchmarks/transfer.py);
+- stage2-margin-sound: stage2-throw asking a margin of 0.2 past the check (ThrowCost(0.2)), an unsound episode
+  (past 100 N or 0.05 rad) counted as failed, plain non-elitist selection and 16 conditions per candidate: the
+  remedies for the stall the first two throw searches showed (a 0-fitness elite of generation 0 never beaten).
 Each search's final mean (mean.yaml) and the demonstration itself are judged on the held-out set: full ties,
 lifts, worst force and joint excess, wall time. Resumable: each search checkpoints in its folder, each judged
 result is kept; rerun to continue. Writes benchmarks/results/tie_search_<backend>/ (per search its folder,
@@ -23,11 +26,14 @@ from pathlib import Path
 from lacectl.run.evaluation import evaluate
 from lacectl.run.executors import ProcessExecutor
 from lacectl.search import CHECKPOINT, CMAPolicySearch, SearchConfig
+from lacectl.task.success import SOUND_EXCESS, SOUND_FORCE
 
 SEARCHES = {"stage2-cost": dict(stage=2, only_stage=True, cost="default"),
             "stage2-throw": dict(stage=2, only_stage=True, cost="throw"),
             "whole-cost": dict(stage="all", only_stage=False, cost="default"),
-            "stage2-throw-randomized": dict(stage=2, only_stage=True, cost="throw", randomization="default")}
+            "stage2-throw-randomized": dict(stage=2, only_stage=True, cost="throw", randomization="default"),
+            "stage2-margin-sound": dict(stage=2, only_stage=True, cost="throw:0.2", require_sound=True,
+                                        samples=16, elitist=False)}
 
 
 def main():
@@ -53,12 +59,15 @@ def main():
         summary["runs"]["demonstration"] = judge(out, "demonstration", args.policy, pool, args.conditions)
         for name in args.only:
             folder = out / name
-            cfg = SearchConfig(sigma0=args.sigma0, popsize=args.popsize, generations=args.generations, seed=0)
-            search = CMAPolicySearch(args.policy, samples=args.samples, failure_penalty=args.penalty, executor=pool,
-                                     config=cfg, out=folder, **SEARCHES[name])
+            spec = dict(SEARCHES[name])
+            samples, elitist = spec.pop("samples", args.samples), spec.pop("elitist", True)
+            cfg = SearchConfig(sigma0=args.sigma0, popsize=args.popsize, generations=args.generations, seed=0,
+                               elitist=elitist)
+            search = CMAPolicySearch(args.policy, samples=samples, failure_penalty=args.penalty, executor=pool,
+                                     config=cfg, out=folder, **spec)
             resume = (folder / CHECKPOINT).exists()
             print(f"== {name}: {search.x0.size} parameters, {args.generations} generations x {args.popsize} x "
-                  f"{args.samples}{' (resuming)' if resume else ''}", flush=True)
+                  f"{samples}{' (resuming)' if resume else ''}", flush=True)
             search.run(resume=resume, progress=lambda line: print("  " + line, flush=True))
             h = search.history
             row = judge(out, name, str(folder / "mean.yaml"), pool, args.conditions)
@@ -88,6 +97,8 @@ def judge(out, name, policy, pool, conditions):
     return {"full_ties": s["successes"], "episodes_judged": s["episodes"],
             "lifts": sum(bool(e["success"].get("1")) for e in eps),
             "max_grip_force_N": s["max_grip_force_N"], "max_joint_excess_rad": s["max_joint_excess_rad"],
+            "unsound": sum((e["max_grip_force"] or 0) > SOUND_FORCE or (e["max_joint_excess"] or 0) > SOUND_EXCESS
+                           for e in eps),
             "judge_wall_s": s["wall_time_s"], "failures": s["failures"]}
 
 
@@ -96,16 +107,17 @@ def render(summary):
     lines = [f"CMA-ES past the lift on {b['backend']}, from the {b['policy']} demonstration; each search "
              f"{b['generations']} generations x {b['popsize']} candidates x {b['samples']} fresh conditions, sigma0 "
              f"{b['sigma0']}, penalty {b['penalty']} per failed tie, seed 0. Judged: the search's final mean, on the "
-             f"{b['conditions']} set (100 conditions no search saw).", "",
+             f"{b['conditions']} set (100 conditions no search saw). stage2-margin-sound differs as its docstring "
+             f"says: 16 conditions per candidate, non-elitist, margin 0.2, unsound episodes failed.", "",
              "| policy | parameters searched | episodes spent | search wall time | full ties | lifts | worst force "
-             "| worst joint excess |", "|---|---|---|---|---|---|---|---|"]
+             "| worst joint excess | unsound runs |", "|---|---|---|---|---|---|---|---|---|"]
     for name, r in summary["runs"].items():
         spent = f"{r['episodes']}" + (f" ({r['skipped_conditions']} conditions skipped)" if r.get("skipped_conditions")
                                       else "") if "episodes" in r else "-"
         wall = f"{r['search_wall_s'] / 60:.1f} min" if "search_wall_s" in r else "-"
         lines.append(f"| {name} | {r.get('parameters', '-')} | {spent} | {wall} | {r['full_ties']} / "
                      f"{r['episodes_judged']} | {r['lifts']} | {r['max_grip_force_N']:.0f} N | "
-                     f"{r['max_joint_excess_rad']:.3f} rad |")
+                     f"{r['max_joint_excess_rad']:.3f} rad | {r.get('unsound', '-')} |")
     return "\n".join(lines) + "\n"
 
 

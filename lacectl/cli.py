@@ -238,7 +238,8 @@ def cmd_search(args) -> int:
         search = CMAPolicySearch(args.policy, stage=args.stage, samples=args.samples,
                                  conditions=args.fixed_conditions, failure_penalty=args.penalty, executor=ex,
                                  config=config, out=args.out, only_stage=args.only_stage, cost=_search_cost(args.cost),
-                                 branch_points=not args.from_reset, randomization=args.randomize)
+                                 branch_points=not args.from_reset, randomization=args.randomize,
+                                 require_sound=args.require_sound)
         _search(search, args)
     out = Path(args.out)
     print(f"wrote {out / 'best.yaml'}, {out / 'mean.yaml'}, {out / 'history.csv'}, {out / 'convergence.png'}\n"
@@ -247,8 +248,9 @@ def cmd_search(args) -> int:
 
 
 def _search_cost(cost: str):
-    """--cost: 'default' (the shipped eq. 4.1 cost), 'throw' (the topological ThrowCost) or a cost file."""
-    return cost if cost in ("default", "throw") else DemonstrationCost.load(cost)
+    """--cost: 'default' (the shipped eq. 4.1 cost), 'throw' or 'throw:MARGIN' (the topological ThrowCost) or a
+    cost file."""
+    return cost if cost in ("default", "throw") or cost.startswith("throw:") else DemonstrationCost.load(cost)
 
 
 def _search(search, args) -> None:
@@ -454,7 +456,11 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--penalty", type=float, default=0.0, help="added to the fitness per failed episode")
     s.add_argument("--cost", default="default", help="the fitness's cost: default: eq. 4.1 against the "
                    "shipped references of the backend and stage; throw: topological, the first throw's linking "
-                   "integral and distance to the shoe top; or a cost file from `lacectl cost`")
+                   "integral and distance to the shoe top; throw:MARGIN: the same asking MARGIN (0 to 1) more than "
+                   "the check, |Lk| >= (1 + MARGIN) 0.75 and a crossing within (1 - MARGIN) 0.15 m, so ties that pass "
+                   "by a hair still score; or a cost file from `lacectl cost`")
+    s.add_argument("--require-sound", action="store_true", help="count an episode past 100 N on a lace or 0.05 rad "
+                   "past a lace joint limit as failed (the --penalty applies)")
     s.add_argument("--only-stage", action="store_true", help="search only --stage's own moves, the earlier stages "
                    "kept as the demonstration has them and run once per condition (a branch point) for all its "
                    "candidates; conditions where they fail are reported, not searched on")

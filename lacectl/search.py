@@ -197,7 +197,9 @@ class CMAPolicySearch(CMASearch):
     Each generation draws `samples` initial conditions (or uses the fixed `conditions`), runs every
     candidate from each of them, and scores a candidate by its mean summed demonstration cost
     (eq. 4.1; or, with cost='throw', the topological ThrowCost of its final state) plus `failure_penalty`
-    per failed episode. With `only_stage`, only `stage`'s own moves are searched, from branch points
+    per failed episode; with `require_sound`, an episode past SOUND_FORCE or SOUND_EXCESS (lacectl.task.success)
+    counts as failed too, so the search is steered away from ties the physics only gives by breaking a lace's
+    limits. With `only_stage`, only `stage`'s own moves are searched, from branch points
     (lacectl.run.branches) unless `branch_points` is False. With a `randomization` (lacectl.task.randomization:
     a Randomization, a shipped name or a file), each generation's condition j also runs under its own draw of
     the physics, the shoe and the camera, from (seed, generation + 1, j), the same for every candidate.
@@ -206,7 +208,7 @@ class CMAPolicySearch(CMASearch):
     def __init__(self, demonstration="open-loop", *, stage=1, samples: int = 4, conditions=None,
                  failure_penalty: float = 0.0, cost="default", executor="process", backend: str | None = None,
                  config: SearchConfig | None = None, out=None, only_stage: bool = False, branch_points: bool = True,
-                 randomization=None):
+                 randomization=None, require_sound: bool = False):
         self.demo, backend = resolve_demonstration(demonstration, backend, **recorded_backends(executor, cost))
         self.backend = backend
         self.stage = stage
@@ -221,6 +223,7 @@ class CMAPolicySearch(CMASearch):
         if not np.isfinite(failure_penalty) or failure_penalty < 0:
             raise ConfigError(f"failure_penalty = {failure_penalty!r}: must be finite and >= 0")
         self.failure_penalty = float(failure_penalty)
+        self.require_sound = bool(require_sound)
         self.cost = DemonstrationCost.resolve(cost, backend, max(self.demo.stage_ends(stage)), throw=True)
         if self.cost is None:
             raise ConfigError(f"no demonstration cost for backend {backend!r}, stage {stage!r}: "
@@ -234,6 +237,8 @@ class CMAPolicySearch(CMASearch):
               "failure_penalty": self.failure_penalty, "backend": backend,
               **({"fixed_moves": self.fixed_moves} if self.fixed_moves else {}),
               **({"cost": "throw"} if isinstance(self.cost, ThrowCost) else {}),
+              **({"throw_margin": self.cost.margin} if isinstance(self.cost, ThrowCost) and self.cost.margin else {}),
+              **({"require_sound": True} if self.require_sound else {}),
               **({"randomization": self.randomization.ranges} if self.randomization is not None else {})}
         super().__init__(self.policy.vector[searched], lo[searched], hi[searched], self._objective, config, out, fp)
 
@@ -275,7 +280,8 @@ class CMAPolicySearch(CMASearch):
                 for j, (c, b, v) in enumerate(zip(conds, branches, draws)) for i, p in enumerate(policies)]
         results = sorted(run_jobs(self._running_on, jobs, self.cost), key=lambda r: r.index)
         cost = np.array([r.total_cost for r in results]).reshape(len(X), len(conds))
-        ok = np.array([r.succeeded for r in results]).reshape(len(X), len(conds))
+        ok = np.array([r.succeeded and (r.sound or not self.require_sound)
+                       for r in results]).reshape(len(X), len(conds))
         # a condition whose fixed earlier stages failed says nothing of the candidates: reported, not searched on
         searched = np.array([not self._earlier_failed(results[j]) for j in range(len(conds))])
         f = ((cost + self.failure_penalty * ~ok)[:, searched].mean(axis=1) if searched.any()

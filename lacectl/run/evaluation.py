@@ -30,6 +30,7 @@ from lacectl.task.conditions import resolve_conditions
 from lacectl.sim.scene import SceneConfig
 from lacectl.task.cost import DIVERGED_COST, DemonstrationCost
 from lacectl.task.randomization import Randomization, variations
+from lacectl.task.success import SOUND_EXCESS, SOUND_FORCE
 from lacectl.task.task import Task
 
 POLICY_ALIASES = ("open-loop", "closed-loop")
@@ -56,6 +57,12 @@ class EpisodeResult:
     @property
     def succeeded(self) -> bool:
         return bool(self.success) and all(self.success.values()) and not self.failure
+
+    @property
+    def sound(self) -> bool:
+        """Whether the run stayed physically sound: at most SOUND_FORCE on a lace and SOUND_EXCESS past a joint
+        limit (an engine that measures neither counts as sound)."""
+        return (self.max_grip_force or 0.0) <= SOUND_FORCE and (self.max_joint_excess or 0.0) <= SOUND_EXCESS
 
     def outcome(self) -> tuple:
         """What the physics decided (not who ran it or how long it took)."""
@@ -132,6 +139,7 @@ class Results:
                 "sim_time_s": round(sum(e.sim_time for e in self.episodes), 3),
                 "max_grip_force_N": _worst(e.max_grip_force for e in self.episodes),
                 "max_joint_excess_rad": _worst(e.max_joint_excess for e in self.episodes),
+                "unsound": sum(not e.sound for e in self.episodes),
                 **({} if self.randomization is None else {"randomization": self.randomization})}
 
     def to_json(self, path) -> None:

@@ -104,7 +104,12 @@ class DemonstrationCost:
             return cls.shipped(backend, stage)
         if throw and isinstance(cost, str) and cost == "throw":
             return ThrowCost()
-        also = "'throw', " if throw else ""
+        if throw and isinstance(cost, str) and cost.startswith("throw:"):     # 'throw:0.25', with a margin
+            try:
+                return ThrowCost(float(cost[6:]))
+            except ValueError:
+                raise ConfigError(f"cost = {cost!r}: expected 'throw:MARGIN', a number 0 <= MARGIN < 1") from None
+        also = "'throw', 'throw:MARGIN', " if throw else ""
         raise ConfigError(f"cost = {cost!r}: expected 'default', {also}a DemonstrationCost or None")
 
     @classmethod
@@ -122,10 +127,17 @@ class ThrowCost:
     """A topological cost of the first throw, the distance the thesis wished for ("more topological or
     task-specific", section 4.2): of an episode's final state, how far the laces' |linking integral| falls short
     of a throw, in units of FIRST_THROW_LINK, plus how much farther from the shoe top than FIRST_THROW_REACH they
-    come closest, in units of that reach (at most 2). It is 0 exactly where stage 2's check passes, and knows
-    neither a demonstration nor the moves: only the knot."""
+    come closest, in units of that reach (at most 2). With margin 0 it is 0 exactly where stage 2's check passes;
+    a margin m asks for more than the check, |Lk| >= (1 + m) FIRST_THROW_LINK and a crossing within
+    (1 - m) FIRST_THROW_REACH, so a search keeps a gradient past the threshold instead of a floor of ties that
+    pass by a hair. It knows neither a demonstration nor the moves: only the knot."""
     horizon = 1
-    meta = {"cost": "throw"}
+
+    def __init__(self, margin: float = 0.0):
+        if not (np.isfinite(margin) and 0.0 <= margin < 1.0):
+            raise ConfigError(f"throw margin = {margin!r}: expected 0 <= margin < 1")
+        self.margin = float(margin)
+        self.meta = {"cost": "throw", **({"margin": self.margin} if self.margin else {})}
 
     def of_episode(self, traj) -> tuple[float, float, list]:
         """(final, total, per step) as DemonstrationCost.of_episode gives them; here all three the final state's."""
@@ -134,7 +146,8 @@ class ThrowCost:
             return DIVERGED_COST, DIVERGED_COST, [DIVERGED_COST]
         scene = SceneConfig.from_dict(traj.meta["scene"]) if traj.meta.get("scene") else SceneConfig()
         r = check_first_throw(obs.keypoints, shoe_top(scene), FIRST_THROW_REACH, shoe_index=MID)
-        short = max(0.0, FIRST_THROW_LINK - abs(r.linking)) / FIRST_THROW_LINK
-        far = min(2.0, max(0.0, r.distance - FIRST_THROW_REACH) / FIRST_THROW_REACH)
+        link, reach = FIRST_THROW_LINK * (1 + self.margin), FIRST_THROW_REACH * (1 - self.margin)
+        short = max(0.0, link - abs(r.linking)) / FIRST_THROW_LINK
+        far = min(2.0, max(0.0, r.distance - reach) / FIRST_THROW_REACH)
         c = float(short + far)
         return c, c, [c]

@@ -25,6 +25,8 @@ from lacectl.task.knots import FIRST_THROW_LINK, check_first_throw, knot_invaria
 
 MID = N_KEYPOINTS // 2  # keypoint 27 is the middle of the connector
 FIRST_THROW_REACH = 0.15  # m from the shoe top's centre: a throw tight against the shoe, not a wrap in the air
+SOUND_FORCE = 100.0       # N: a run that presses a lace harder with a gripper is not physically sound (issue 26)
+SOUND_EXCESS = 0.05       # rad: nor one with a lace joint further past its limit
 
 
 def stage1_success(obs, gripper_lace_contacts: np.ndarray, shoe_top: float) -> tuple[bool, str]:
