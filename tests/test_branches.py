@@ -129,8 +129,14 @@ def test_a_search_scores_with_the_throw_cost_when_asked(short):
     s = CMAPolicySearch(short, stage=2, only_stage=True, cost="throw", executor="serial")
     assert isinstance(s.cost, ThrowCost) and s.fingerprint["cost"] == "throw" and s.fingerprint["fixed_moves"] == 4
     assert CMAPolicySearch(short, stage=2, executor="serial").cost.meta["stage"] == "2"    # shipped mujoco-stage2
-    with pytest.raises(ConfigError, match="cost = 'knot': expected 'default', 'throw', a DemonstrationCost"):
+    with pytest.raises(ConfigError, match="cost = 'knot': expected 'default', 'throw', 'throw:MARGIN', a Demonstr"):
         CMAPolicySearch(short, stage=2, cost="knot", executor="serial")
+    s = CMAPolicySearch(short, stage=2, only_stage=True, cost="throw:0.2", require_sound=True, executor="serial")
+    assert s.cost.margin == 0.2 and s.fingerprint["throw_margin"] == 0.2 and s.fingerprint["require_sound"]
+    assert "throw_margin" not in CMAPolicySearch(short, stage=2, only_stage=True, cost="throw",
+                                                 executor="serial").fingerprint  # old checkpoints still resume
+    with pytest.raises(ConfigError, match="cost = 'throw:2'"):
+        CMAPolicySearch(short, stage=2, cost="throw:2", executor="serial")
 
 
 @pytest.mark.slow

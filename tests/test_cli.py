@@ -113,6 +113,9 @@ def test_search_only_stage_and_its_cost_reach_the_search(tmp_path, capsys):
     assert main(["search", "--backend", "mujoco", "--stage", "2", "--cost", str(tmp_path / "none.npz"),
                  "--executor", "serial", "--out", str(tmp_path / "s")]) == 2
     assert "none.npz" in capsys.readouterr().err
+    assert main(["search", "--backend", "mujoco", "--stage", "2", "--only-stage", "--cost", "throw:1.2",
+                 "--require-sound", "--executor", "serial", "--out", str(tmp_path / "s")]) == 2
+    assert "cost = 'throw:1.2'" in capsys.readouterr().err
 
 
 def test_randomize_reaches_the_benchmark_and_the_search(tmp_path, capsys):

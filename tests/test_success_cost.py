@@ -5,6 +5,7 @@ import knot_curves as kc
 import numpy as np
 import pytest
 
+from lacectl.errors import ConfigError
 from lacectl.sim.scene import SceneConfig
 from lacectl.task.cost import DIVERGED_COST, DemonstrationCost, ThrowCost
 from lacectl.task.knots import whole_lace
@@ -122,3 +123,17 @@ def test_the_throw_cost_measures_how_far_a_throw_is_from_made(stage1, turns, lo,
         assert 0.9 < ending_with(lace + [0.0, 0.0, 0.3]) <= 2.0        # 0.3 m above the shoe top: 0.15 past the reach
         assert ending_with(lace * np.nan) == DIVERGED_COST
     assert ThrowCost().of_episode(stage1)[0] > 0.9                        # after the lift the laces are apart
+    # a margin asks for more than the check: never cheaper, and a throw wrapped once (|Lk| < 0.98) that the
+    # check passes still costs something when a margin of 0.5 asks for |Lk| >= 1.125
+    margined = ThrowCost(0.5)
+    t = copy.deepcopy(stage1)
+    t.observations[-1].keypoints = lace
+    assert margined.of_episode(t)[0] >= ThrowCost().of_episode(t)[0]
+    if turns == 1.0:
+        assert margined.of_episode(t)[0] > 0.1 and margined.meta == {"cost": "throw", "margin": 0.5}
+
+
+@pytest.mark.parametrize("margin", [-0.1, 1.0, float("nan")])
+def test_a_throw_margin_out_of_range_is_refused_naming_it(margin):
+    with pytest.raises(ConfigError, match=f"throw margin = {margin}"):
+        ThrowCost(margin)

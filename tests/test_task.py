@@ -185,3 +185,17 @@ def test_failures_are_grouped_by_where_they_happened():
         "stage 1": {"left gripper does not touch the left lace": 1},
         "stage 2": {"no first throw: |Lk| = #": 1}}
     assert r.successes() == 1 and r.successes(1) == 2 and sum(r.failures().values()) == 3
+
+
+def test_a_run_past_100_n_or_005_rad_is_unsound_and_counted():
+    from lacectl.run.evaluation import EpisodeResult, Results
+    from lacectl.task.success import SOUND_EXCESS, SOUND_FORCE
+
+    def ep(i, force, excess):
+        return EpisodeResult(i, f"c{i}", {1: True}, "", None, None, 0, 0, 4, 0, "", max_grip_force=force,
+                             max_joint_excess=excess)
+    eps = [ep(0, SOUND_FORCE, SOUND_EXCESS), ep(1, 100.5, 0.0), ep(2, 20.0, 0.051), ep(3, None, None)]
+    assert [e.sound for e in eps] == [True, False, False, True]     # at the limits is sound; unmeasured counts
+    assert all(e.succeeded for e in eps)                              # soundness is its own verdict
+    r = Results("p", "open-loop", "1", "benchmark", "mujoco", "serial", 1, 1.0, eps)
+    assert r.summary()["unsound"] == 2
