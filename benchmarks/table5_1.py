@@ -7,8 +7,11 @@ fingerprint from the model checkpoints, the cost from benchmarks/results/mpc/dat
 dataset's demonstration cost, eq. 5.1: the successful runs of the sparse demonstration from the
 nominal condition and 30 sampled ones; `lacectl cost --demonstration open-loop-sparse7 --samples 30
 --seed 20210603` rebuilds it bitwise). Writes per-configuration results (JSON, CSV) and
-table5_1.json into benchmarks/results/mpc/, and the cost-over-time figure.
-Usage: python benchmarks/table5_1.py [--models DIR ...] [--conditions heldout] [--workers N]
+table5_1.json into benchmarks/results/mpc/ (or --out), and the cost-over-time figure.
+Past the lift (issue 26 item 4): models trained on a dataset around the whole tie (`lacectl dataset --stage 2`)
+plan every move of it, and are judged on both stages; --cost is then that dataset's cost, --out another folder.
+Usage: python benchmarks/table5_1.py [--models DIR ...] [--cost FILE] [--conditions heldout] [--workers N]
+       [--out DIR]
 """
 import argparse
 import json
@@ -38,8 +41,10 @@ def main():
     ap.add_argument("--cost", default=str(OUT / "dataset_cost.npz"))
     ap.add_argument("--conditions", default="heldout")
     ap.add_argument("--workers", type=int, default=None)
+    ap.add_argument("--out", default=str(OUT))
     args = ap.parse_args()
-    OUT.mkdir(parents=True, exist_ok=True)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
     cost = DemonstrationCost.load(args.cost)
     ckpts = {m: read_model(Path(m) / "best.pt" if Path(m).is_dir() else m) for m in args.models}
     datasets = {json.dumps(c["dataset"], sort_keys=True) for c in ckpts.values()}
@@ -47,6 +52,7 @@ def main():
         raise SystemExit(f"the models were trained on different datasets: {sorted(datasets)}")
     dataset = next(iter(ckpts.values()))["dataset"]
     demo = Demonstration.load(dataset["demonstration"])
+    stage = int(dataset.get("stage", 1))
     if cost.horizon != dataset["horizon"] + 1:
         raise SystemExit(f"{args.cost}: horizon {cost.horizon}, the models' dataset has {dataset['horizon']} moves")
     rows, results = [], {}
@@ -56,19 +62,24 @@ def main():
             tc = ckpt["train_config"]
             label = f"{tc['steps']}-step" + ("+action" if "action" in tc["augment"] else "")
             label += f"-seed{tc['seed']}" if tc.get("seed") else ""     # a model retrained from another seed
-            configs.append((label, AISMPC.from_checkpoint(m, horizon=tc["steps"], demonstration=demo.name), m))
+            configs.append((label, AISMPC.from_checkpoint(m, horizon=tc["steps"], demonstration=demo.name,
+                                                            stage=stage), m))
         for label, policy, path in configs:
-            res_path = OUT / f"{label}.json"
+            res_path = out / f"{label}.json"
             print(f"== {label}" + (f" ({path}, horizon {policy.horizon})" if path else ""), flush=True)
-            res = evaluate(policy, args.conditions, executor=pool, cost=cost, keep_trajectories=True,
-                           progress=Progress(), name=label)
+            res = evaluate(policy, args.conditions, stage=stage, executor=pool, cost=cost,
+                           keep_trajectories=True, progress=Progress(), name=label)
             res.to_json(res_path)
             res.to_csv(res_path.with_suffix(".csv"))
             infos = [i for t in res.trajectories.values() for i in t.policy_info if i]
             failed = sum(not i["success"] for i in infos)
             solve = [i["solve_time"] for i in infos if i["success"]]
             rows.append({"policy": label, "successes": res.successes(), "episodes": res.n,
-                         "thesis": THESIS.get(label.split("-seed")[0]),
+                         "lifts": res.successes(1),
+                         "thesis": THESIS.get(label.split("-seed")[0]) if stage == 1 else None,
+                         "max_grip_force_N": res.summary()["max_grip_force_N"],
+                         "max_joint_excess_rad": res.summary()["max_joint_excess_rad"],
+                         "unsound": res.summary()["unsound"],
                          "mean_total_cost": float(np.mean([e.total_cost for e in res.episodes])),
                          "failed_solves": failed, "solves": len(infos),
                          "median_solve_ms": float(np.median(solve) * 1e3) if solve else None,
@@ -76,15 +87,17 @@ def main():
             results[label] = res
             print(f"   {label}: {res.successes()}/{res.n}" + (f", {failed} failed solves of {len(infos)}, median "
                   f"solve {rows[-1]['median_solve_ms']:.3f} ms" if path else ""), flush=True)
-    (OUT / "table5_1.json").write_text(json.dumps({"dataset": dataset, "cost": os.path.relpath(args.cost, ROOT),
+    (out / "table5_1.json").write_text(json.dumps({"dataset": dataset, "cost": os.path.relpath(args.cost, ROOT),
                                                    "conditions": args.conditions, "rows": rows}, indent=1))
     best = max((r for r in rows if r["model"]), key=lambda r: r["successes"])["policy"]
     plot_cost_trajectories({"open-loop baseline": results["open-loop"], f"AIS-MPC ({best})": results[best]},
-                           OUT / "cost_over_time.png", f"demonstration cost over time, {args.conditions} conditions")
-    print("\n| policy | successes | thesis |\n|---|---|---|")
+                           out / "cost_over_time.png", f"demonstration cost over time, {args.conditions} conditions")
+    print("\n| policy | successes | lifts | worst force | worst joint excess | unsound runs | thesis |\n"
+          "|---|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r['policy']} | {r['successes']} / {r['episodes']} | {r['thesis']} |")
-    print(f"wrote {OUT}/table5_1.json and cost_over_time.png")
+        print(f"| {r['policy']} | {r['successes']} / {r['episodes']} | {r['lifts']} | {r['max_grip_force_N']:.0f} N | "
+              f"{r['max_joint_excess_rad']:.3f} rad | {r['unsound']} | {r['thesis'] or '-'} |")
+    print(f"wrote {out}/table5_1.json and cost_over_time.png")
 
 
 if __name__ == "__main__":
