@@ -52,7 +52,7 @@ def main():
         raise SystemExit(f"the models were trained on different datasets: {sorted(datasets)}")
     dataset = next(iter(ckpts.values()))["dataset"]
     demo = Demonstration.load(dataset["demonstration"])
-    stage = int(dataset.get("stage", 1))
+    stage = next(s for s, end in demo.stage_ends().items() if end == dataset["horizon"])   # the stage it models
     if cost.horizon != dataset["horizon"] + 1:
         raise SystemExit(f"{args.cost}: horizon {cost.horizon}, the models' dataset has {dataset['horizon']} moves")
     rows, results = [], {}
@@ -62,8 +62,7 @@ def main():
             tc = ckpt["train_config"]
             label = f"{tc['steps']}-step" + ("+action" if "action" in tc["augment"] else "")
             label += f"-seed{tc['seed']}" if tc.get("seed") else ""     # a model retrained from another seed
-            configs.append((label, AISMPC.from_checkpoint(m, horizon=tc["steps"], demonstration=demo.name,
-                                                            stage=stage), m))
+            configs.append((label, AISMPC.from_checkpoint(m, horizon=tc["steps"], demonstration=demo.name), m))
         for label, policy, path in configs:
             res_path = out / f"{label}.json"
             print(f"== {label}" + (f" ({path}, horizon {policy.horizon})" if path else ""), flush=True)

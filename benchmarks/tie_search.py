@@ -5,6 +5,7 @@ the closed-loop demonstration as the start, a failed tie adding --penalty to the
 - stage2-cost: stage 2's moves alone from the lift's branch points, eq. 4.1 (the shipped stage-2 references);
 - stage2-throw: the same with the topological throw cost (ThrowCost: linking integral, distance to the shoe);
 - whole-cost: every move of the tie at once, from reset, eq. 4.1;
+- whole-throw: the same with the throw cost;
 - stage2-throw-randomized: stage2-throw with every episode's physics, shoe and camera drawn from the shipped
   'default' randomization (lacectl.task.randomization), for the transfer to other engines (benchmarks/transfer.py);
 - stage2-margin-sound: stage2-throw asking a margin of 0.2 past the check (ThrowCost(0.2)), an unsound episode
@@ -13,7 +14,7 @@ the closed-loop demonstration as the start, a failed tie adding --penalty to the
 Each search's final mean (mean.yaml) and the demonstration itself are judged on the held-out set: full ties,
 lifts, worst force and joint excess, wall time. Resumable: each search checkpoints in its folder, each judged
 result is kept; rerun to continue. Writes benchmarks/results/tie_search_<backend>/ (per search its folder,
-<name>-heldout.json, table.md, summary.json).
+<name>-heldout.json, table.md, summary.json); from another --policy than closed-loop, tie_search_<backend>_<policy>/.
 Usage: python benchmarks/tie_search.py [--backend mujoco] [--generations 10] [--popsize 10] [--samples 4]
        [--penalty 1] [--workers 2] [--only stage2-cost ...]
 """
@@ -31,6 +32,7 @@ from lacectl.task.success import SOUND_EXCESS, SOUND_FORCE
 SEARCHES = {"stage2-cost": dict(stage=2, only_stage=True, cost="default"),
             "stage2-throw": dict(stage=2, only_stage=True, cost="throw"),
             "whole-cost": dict(stage="all", only_stage=False, cost="default"),
+            "whole-throw": dict(stage="all", only_stage=False, cost="throw"),
             "stage2-throw-randomized": dict(stage=2, only_stage=True, cost="throw", randomization="default"),
             "stage2-margin-sound": dict(stage=2, only_stage=True, cost="throw:0.2", require_sound=True,
                                         samples=16, elitist=False)}
@@ -49,7 +51,8 @@ def main():
     ap.add_argument("--conditions", default="heldout")
     ap.add_argument("--only", nargs="+", choices=sorted(SEARCHES), default=list(SEARCHES))
     args = ap.parse_args()
-    out = Path(__file__).parent / "results" / f"tie_search_{args.backend}"
+    out = Path(__file__).parent / "results" / (f"tie_search_{args.backend}" if args.policy == "closed-loop"
+                                               else f"tie_search_{args.backend}_{args.policy}")
     out.mkdir(parents=True, exist_ok=True)
     summary_path = out / "summary.json"
     summary = json.loads(summary_path.read_text()) if summary_path.exists() else {"runs": {}}

@@ -2,7 +2,8 @@
 
 Policies: MuJoCo's closed-loop demonstration and the final means of benchmarks/tie_search.py's stage-2 searches
 (stage2-throw: searched at the scene's own physics; stage2-throw-randomized: every search episode under the
-shipped 'default' randomization of physics, shoe and camera). Each is judged on full ties from the held-out
+shipped 'default' randomization of physics, shoe and camera; stage2-margin-sound: the throw cost with a margin,
+unsound episodes failed, 16 conditions a candidate, non-elitist). Each is judged on full ties from the held-out
 conditions no search saw:
 - mujoco: MuJoCo at the scene's physics (the engine it trained on; tie_search's own judgement of the policy,
   benchmarks/results/tie_search_mujoco/<policy>-heldout.json, where it made one: the same run);
@@ -12,8 +13,9 @@ conditions no search saw:
 Each judgement is cached in benchmarks/results/transfer/<policy>-<judge>.json and journaled as it runs (an
 interrupted one resumes where it stopped; with --first N or another --drake-conditions, -first<N> is added
 to the name); table.md and summary.json gather them, the run on more conditions where there are two.
-Usage: python benchmarks/transfer.py [--policies demonstration stage2-throw stage2-throw-randomized]
-       [--judges mujoco mujoco-randomized pybullet drake] [--workers 2] [--drake-conditions 40] [--first 100]
+Usage: python benchmarks/transfer.py [--policies demonstration stage2-throw stage2-throw-randomized
+       stage2-margin-sound] [--judges mujoco mujoco-randomized pybullet drake] [--workers 2] [--drake-conditions 40]
+       [--first 100]
 """
 import argparse
 import json
@@ -33,7 +35,8 @@ OUT = RESULTS / "transfer"
 TIE_SEARCH = RESULTS / "tie_search_mujoco"
 POLICIES = {"demonstration": "mujoco-closed-loop",
             "stage2-throw": TIE_SEARCH / "stage2-throw" / "mean.yaml",
-            "stage2-throw-randomized": TIE_SEARCH / "stage2-throw-randomized" / "mean.yaml"}
+            "stage2-throw-randomized": TIE_SEARCH / "stage2-throw-randomized" / "mean.yaml",
+            "stage2-margin-sound": TIE_SEARCH / "stage2-margin-sound" / "mean.yaml"}
 DRAKE_CONDITIONS = 40      # Drake, the slowest engine, judges the first 40 held-out conditions (issue 26 item 7)
 JUDGES = {"mujoco": ("mujoco", None), "mujoco-randomized": ("mujoco", "default"), "pybullet": ("pybullet", None),
           "drake": ("drake", None)}

@@ -17,7 +17,7 @@ from lacectl.ais.model import AISModel, ModelConfig
 from lacectl.controllers import mpc as mpc_module
 from lacectl.controllers.mpc import ExportedAIS, LatentQP
 from lacectl.controllers.qp import SOLVERS, make_solver, refine_box_qp
-from lacectl.errors import FileFormatError
+from lacectl.errors import ConfigError, FileFormatError
 from lacectl.files import read_model
 from lacectl.run.rollout import rollout
 from lacectl.run.trajectory import Trajectory
@@ -239,6 +239,22 @@ def test_from_checkpoint_refuses_what_is_not_a_model(tmp_path):
     torch.save({"config": {"horizon": 7}, "state_dict": {"A": torch.eye(2)}}, tmp_path / "best.pt")
     with pytest.raises(FileFormatError, match="best.pt"):
         AISMPC.from_checkpoint(tmp_path, demonstration="pybullet-open-loop")
+
+
+def test_a_model_of_the_whole_tie_plans_every_move_of_it(tmp_path):
+    """from_checkpoint picks the stage whose end is the model's T moves: MuJoCo's open-loop tie has its lift in
+    4 moves and the whole tie in 15; a model of neither is refused naming both."""
+    for T, stage_ends in ((15, {1: 4, 2: 15}), (4, {1: 4})):
+        m = AISModel(ModelConfig(horizon=T, latent=8, hidden=[16]))
+        torch.save({"config": asdict(m.config), "state_dict": m.state_dict(),
+                    "dataset": {"demonstration": "mujoco-open-loop"}}, tmp_path / "best.pt")
+        mpc = AISMPC.from_checkpoint(tmp_path, horizon=7)
+        assert mpc.stage_ends == stage_ends and mpc.u_bar.shape == (T, 8) and mpc.backend == "mujoco"
+    m = AISModel(ModelConfig(horizon=9, latent=8, hidden=[16]))
+    torch.save({"config": asdict(m.config), "state_dict": m.state_dict(),
+                "dataset": {"demonstration": "mujoco-open-loop"}}, tmp_path / "best.pt")
+    with pytest.raises(ConfigError, match="its 9 moves end none of mujoco-open-loop's stages"):
+        AISMPC.from_checkpoint(tmp_path)
 
 
 # --- a trained model's QP: OSQP reaches the optimum ----------------------------------------------------------

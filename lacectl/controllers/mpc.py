@@ -266,12 +266,14 @@ class AISMPC:
     solver = property(lambda self: self.qp.solver, doc="The QP solver's name.")
 
     @classmethod
-    def from_checkpoint(cls, path, horizon: int = 7, demonstration=None, stage: int = 1,
+    def from_checkpoint(cls, path, horizon: int = 7, demonstration=None, stage: int | None = None,
                         **options) -> "AISMPC":
         """From a trained model (a folder holding best.pt, or the file), read with lacectl.files.read_model.
 
         u_bar is the demonstration's moves up to `stage`, by default those of the demonstration the
-        model's dataset was generated around (a name, a YAML file or a Demonstration); stage_ends and
+        model's dataset was generated around (a name, a YAML file or a Demonstration), and by default the
+        stage whose end is the model's T moves (a model of stage 1's moves plans the lift, one of the whole
+        tie's plans every move of it); stage_ends and
         backend come from that demonstration (backend: else the dataset's). Other options
         (du, u_max, solver, solver_options, name, ...) go to AISMPC.
         """
@@ -286,11 +288,17 @@ class AISMPC:
         if not demonstration:
             raise ConfigError(f"model {p}: its checkpoint names no dataset demonstration; pass demonstration=")
         demo = demonstration if isinstance(demonstration, Demonstration) else Demonstration.load(demonstration)
-        u_bar = demo.policy(stage).params.reshape(-1, ACT_DIM)
         try:
             ais = ExportedAIS.from_checkpoint(ckpt)
         except FileFormatError as e:
             raise FileFormatError(f"model {p}: {e}") from e
+        if stage is None:
+            ends = demo.stage_ends()
+            stage = next((s for s, end in ends.items() if end == ais.horizon), None)
+            if stage is None:
+                raise ConfigError(f"model {p}: its {ais.horizon} moves end none of {demo.name}'s stages "
+                                  f"(moves at each stage's end: {ends}); pass stage=")
+        u_bar = demo.policy(stage).params.reshape(-1, ACT_DIM)
         options.setdefault("name", f"ais-mpc-H{horizon}")
         options.setdefault("stage_ends", demo.stage_ends(stage))
         options.setdefault("backend", demo.backend or dataset.get("backend", ""))
