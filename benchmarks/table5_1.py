@@ -23,7 +23,7 @@ import numpy as np
 from lacectl import AISMPC, Demonstration
 from lacectl.files import read_model
 from lacectl.plots import plot_cost_trajectories
-from lacectl.run.evaluation import evaluate
+from lacectl.run.evaluation import Results, evaluate
 from lacectl.run.executors import ProcessExecutor
 from lacectl.run.progress import Progress
 from lacectl.task.cost import DemonstrationCost
@@ -42,6 +42,11 @@ def main():
     ap.add_argument("--conditions", default="heldout")
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--out", default=str(OUT))
+    ap.add_argument("--u-max", type=float, default=0.3, help="the MPC's input bound |u| <= u_max (the thesis's 0.3; a "
+                    "demonstration move past it makes every plan through that move infeasible: the demonstration's "
+                    "move is played)")
+    ap.add_argument("--reuse-baseline", action="store_true", help="read the open-loop row from OUT/open-loop.json "
+                    "where an earlier run wrote it, instead of running it again")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -62,15 +67,23 @@ def main():
             tc = ckpt["train_config"]
             label = f"{tc['steps']}-step" + ("+action" if "action" in tc["augment"] else "")
             label += f"-seed{tc['seed']}" if tc.get("seed") else ""     # a model retrained from another seed
-            configs.append((label, AISMPC.from_checkpoint(m, horizon=tc["steps"], demonstration=demo.name), m))
+            label += f"-umax{args.u_max:g}" if args.u_max != 0.3 else ""
+            configs.append((label, AISMPC.from_checkpoint(m, horizon=tc["steps"], demonstration=demo.name,
+                                                          u_max=args.u_max), m))
         for label, policy, path in configs:
             res_path = out / f"{label}.json"
             print(f"== {label}" + (f" ({path}, horizon {policy.horizon})" if path else ""), flush=True)
-            res = evaluate(policy, args.conditions, stage=stage, executor=pool, cost=cost,
-                           keep_trajectories=True, progress=Progress(), name=label)
-            res.to_json(res_path)
-            res.to_csv(res_path.with_suffix(".csv"))
-            infos = [i for t in res.trajectories.values() for i in t.policy_info if i]
+            if path is None and args.reuse_baseline and res_path.exists():
+                res = Results.from_json(res_path)
+                if res.conditions != args.conditions:
+                    raise SystemExit(f"{res_path}: ran on {res.conditions}, not {args.conditions}")
+                print(f"   read {res_path}", flush=True)
+            else:
+                res = evaluate(policy, args.conditions, stage=stage, executor=pool, cost=cost,
+                               keep_trajectories=True, progress=Progress(), name=label)
+                res.to_json(res_path)
+                res.to_csv(res_path.with_suffix(".csv"))
+            infos = [i for t in (res.trajectories or {}).values() for i in t.policy_info if i]
             failed = sum(not i["success"] for i in infos)
             solve = [i["solve_time"] for i in infos if i["success"]]
             rows.append({"policy": label, "successes": res.successes(), "episodes": res.n,
