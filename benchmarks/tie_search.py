@@ -80,6 +80,9 @@ def main():
                         "optimizer_share": round(sum(g.optimizer_s for g in h) / sum(g.generation_s for g in h), 6)})
             summary["runs"][name] = row
             summary_path.write_text(json.dumps(summary, indent=1))
+        for name, r in summary["runs"].items():      # every row's judgement read again, columns added since included
+            if (out / f"{name}-{args.conditions}.json").exists():
+                r.update(judge(out, name, None, pool, args.conditions))
     summary_path.write_text(json.dumps(summary, indent=1))
     table = render(summary)
     (out / "table.md").write_text(table)
