@@ -407,7 +407,7 @@ def test_every_entry_point_refuses_an_unknown_cost_the_same_way(cost):
                   lambda: ShoeEnv(cost=cost)):
         with pytest.raises(ConfigError, match=message.replace("(", r"\(").replace(")", r"\)")):
             start()
-    search = rf"cost = {cost!r}: expected 'default', 'throw', a DemonstrationCost or None"   # it may score the knot
+    search = rf"cost = {cost!r}: expected 'default', 'throw', 'throw:MARGIN', a DemonstrationCost or None"  # the knot
     with pytest.raises(ConfigError, match=search.replace("(", r"\(").replace(")", r"\)")):
         CMAPolicySearch("open-loop", cost=cost, executor="serial")
 
