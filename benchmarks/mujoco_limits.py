@@ -19,10 +19,9 @@ import json
 import os
 from pathlib import Path
 
-from lacectl.run.evaluation import evaluate
+from lacectl.run.evaluation import Results, evaluate
 from lacectl.run.executors import ProcessExecutor
 from lacectl.sim.scene import SceneConfig
-from lacectl.task.success import SOUND_EXCESS, SOUND_FORCE
 from yardstick import host_load, mujoco_yardstick
 
 OUT = Path(__file__).parent / "results" / "mujoco_limits"
@@ -68,13 +67,13 @@ def main():
 
 
 def row(name, conditions, setting) -> dict:
-    tie, lift = (json.loads((OUT / f"{name}-{run}-{conditions}.json").read_text()) for run in RUNS)
+    paths = [OUT / f"{name}-{run}-{conditions}.json" for run in RUNS]
+    tie, lift = (json.loads(p.read_text()) for p in paths)
     eps = tie["episodes"]
     return {"setting": setting, "full_ties": tie["summary"]["successes"], "episodes": len(eps),
             "lifts_closed_loop": sum(bool(e["success"].get("1")) for e in eps),
             "lifts_open_loop": lift["summary"]["successes"],
-            "unsound": sum((e["max_grip_force"] or 0) > SOUND_FORCE or (e["max_joint_excess"] or 0) > SOUND_EXCESS
-                           for e in eps),
+            "unsound": sum(not e.sound for e in Results.from_json(paths[0]).episodes),
             "diverged": sum("diverged" in e["failure"] for e in eps),
             "max_joint_excess_rad": tie["summary"]["max_joint_excess_rad"],
             "max_grip_force_N": tie["summary"]["max_grip_force_N"],

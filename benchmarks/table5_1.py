@@ -57,7 +57,6 @@ def main():
         raise SystemExit(f"the models were trained on different datasets: {sorted(datasets)}")
     dataset = next(iter(ckpts.values()))["dataset"]
     demo = Demonstration.load(dataset["demonstration"])
-    stage = next(s for s, end in demo.stage_ends().items() if end == dataset["horizon"])   # the stage it models
     if cost.horizon != dataset["horizon"] + 1:
         raise SystemExit(f"{args.cost}: horizon {cost.horizon}, the models' dataset has {dataset['horizon']} moves")
     rows, results = [], {}
@@ -70,6 +69,7 @@ def main():
             label += f"-umax{args.u_max:g}" if args.u_max != 0.3 else ""
             configs.append((label, AISMPC.from_checkpoint(m, horizon=tc["steps"], demonstration=demo.name,
                                                           u_max=args.u_max), m))
+        stage = max(configs[1][1].stage_ends)        # the stage the models plan (AISMPC.from_checkpoint chose it)
         for label, policy, path in configs:
             res_path = out / f"{label}.json"
             print(f"== {label}" + (f" ({path}, horizon {policy.horizon})" if path else ""), flush=True)

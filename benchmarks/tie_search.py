@@ -24,10 +24,9 @@ import os
 import time
 from pathlib import Path
 
-from lacectl.run.evaluation import evaluate
+from lacectl.run.evaluation import Results, evaluate
 from lacectl.run.executors import ProcessExecutor
 from lacectl.search import CHECKPOINT, CMAPolicySearch, SearchConfig
-from lacectl.task.success import SOUND_EXCESS, SOUND_FORCE
 
 SEARCHES = {"stage2-cost": dict(stage=2, only_stage=True, cost="default"),
             "stage2-throw": dict(stage=2, only_stage=True, cost="throw"),
@@ -103,8 +102,7 @@ def judge(out, name, policy, pool, conditions):
     return {"full_ties": s["successes"], "episodes_judged": s["episodes"],
             "lifts": sum(bool(e["success"].get("1")) for e in eps),
             "max_grip_force_N": s["max_grip_force_N"], "max_joint_excess_rad": s["max_joint_excess_rad"],
-            "unsound": sum((e["max_grip_force"] or 0) > SOUND_FORCE or (e["max_joint_excess"] or 0) > SOUND_EXCESS
-                           for e in eps),
+            "unsound": sum(not e.sound for e in Results.from_json(path).episodes),
             "judge_wall_s": s["wall_time_s"], "failures": s["failures"]}
 
 
