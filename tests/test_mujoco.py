@@ -69,7 +69,7 @@ def test_the_settings_and_their_defaults_are_declared_in_one_dataclass():
     assert dataclasses.asdict(MuJoCoSettings()) == {
         "timestep": 0.005, "integrator": "implicitfast", "cone": "pyramidal", "impratio": 1.0, "solver": "Newton",
         "tolerance": 1e-8, "solref": (0.02, 1.0), "solimp": (0.9, 0.95, 0.001), "margin": 0.0, "condim": 3,
-        "armature": 1e-4, "limit_solref": (0.01, 1.0), "limit_solimp": (0.99, 0.999, 0.001), "jacobian": "dense",
+        "armature": 1e-3, "limit_solref": (0.01, 1.0), "limit_solimp": (0.99, 0.999, 0.001), "jacobian": "dense",
         "finger_kp": 4000.0, "finger_kd": 5.0}
     eng = engine_settings(SceneConfig(backend={"mujoco": {"solref": [0.05, 1.0], "timestep": None}}))
     assert eng == MuJoCoSettings(solref=(0.05, 1.0), timestep=0.001)
