@@ -8,11 +8,11 @@ Each setting here changes one of the levers the issue names (the hinge armature,
 timestep with limits as stiff as it allows) and runs the same things at it, on the 100 benchmark conditions
 (tuning; the held-out set judges afterwards):
 - the closed-loop demonstration's full tie (lifts, full ties, unsound runs: past 0.05 rad or 100 N, diverged);
-- the open-loop demonstration's stage 1 (Table 3.1's MuJoCo column: 71 lifts at the scene's defaults);
+- the open-loop demonstration's stage 1 (71 lifts at armature 1e-4, 65 at 1e-3);
 and times them (wall time per full tie, the share of the defaults' rate), with MuJoCo's yardstick (a fixed
 pure-engine loop, benchmarks/yardstick.py) and the host load beside them. Each setting's results are cached in
 benchmarks/results/mujoco_limits/<setting>-<run>.json (rerun to continue); table.md and summary.json gather
-them. Usage: python benchmarks/mujoco_limits.py [--settings default armature-1e-3 ...] [--workers 1]
+them. Usage: python benchmarks/mujoco_limits.py [--settings armature-1e-4 armature-1e-3 ...] [--workers 1]
 """
 import argparse
 import json
@@ -25,9 +25,12 @@ from lacectl.sim.scene import SceneConfig
 from yardstick import host_load, mujoco_yardstick
 
 OUT = Path(__file__).parent / "results" / "mujoco_limits"
-SETTINGS = {"default": {}, "armature-3e-4": {"armature": 3e-4}, "armature-1e-3": {"armature": 1e-3},
-            "armature-3e-3": {"armature": 3e-3}, "limit-damping-2": {"limit_solref": [0.01, 2.0]},
-            "timestep-2.5ms": {"timestep": 0.0025, "limit_solref": [0.005, 1.0]}}
+# Each setting is explicit: "armature-1e-4" was the default until December 17, 2026, and the others change one
+# lever from it; armature 1e-3 is the default since (so "armature-1e-3" is the scene as shipped).
+BASE = "armature-1e-4"
+SETTINGS = {BASE: {"armature": 1e-4}, "armature-3e-4": {"armature": 3e-4}, "armature-1e-3": {"armature": 1e-3},
+            "armature-3e-3": {"armature": 3e-3}, "limit-damping-2": {"armature": 1e-4, "limit_solref": [0.01, 2.0]},
+            "timestep-2.5ms": {"armature": 1e-4, "timestep": 0.0025, "limit_solref": [0.005, 1.0]}}
 RUNS = {"tie": ("mujoco-closed-loop", "all"), "lift": ("mujoco-open-loop", 1)}
 
 
@@ -84,17 +87,19 @@ def row(name, conditions, setting) -> dict:
 
 def render(summary, conditions) -> str:
     s = summary["settings"]
-    base = s.get("default")
+    base = s.get(BASE)
     lines = [f"MuJoCo's lace joint limits: each setting on the {len(next(iter(s.values()))['tie_outcomes'])} "
              f"{conditions} conditions (tuning set). Yardstick {summary['yardstick']['mujoco_x_real_time']}x real "
              f"time at load {summary['yardstick']['load']}.", "",
              "| setting | full ties (closed loop) | unsound runs | diverged | worst joint excess | worst force "
-             "| stage-1 lifts, open loop | full tie, x real time | full ties changed vs default |",
+             f"| stage-1 lifts, open loop | full tie, x real time | full ties changed vs {BASE} |",
              "|---|---|---|---|---|---|---|---|---|"]
     for name, r in s.items():
-        changed = "-" if base is None or name == "default" else str(sum(
+        changed = "-" if base is None or name == BASE else str(sum(
             r["tie_outcomes"][c] != v for c, v in base["tie_outcomes"].items()))
-        lines.append(f"| {name} | {r['full_ties']} / {r['episodes']} | {r['unsound']} | {r['diverged']} | "
+        label = name + (" (the default until Dec 17)" if name == BASE else " (the default)" if
+                        SETTINGS.get(name) == {"armature": 1e-3} else "")
+        lines.append(f"| {label} | {r['full_ties']} / {r['episodes']} | {r['unsound']} | {r['diverged']} | "
                      f"{r['max_joint_excess_rad']:.3f} rad | {r['max_grip_force_N']:.0f} N | {r['lifts_open_loop']} | "
                      f"{r['tie_x_real_time']:.1f}x | {changed} |")
     return "\n".join(lines) + "\n"
