@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import errno
+import json
 import signal
 import sys
 import threading
@@ -31,7 +32,7 @@ from lacectl.run.trajectory import Trajectory
 from lacectl.search import CMAPolicySearch, SearchConfig, recorded_backend
 from lacectl.sim.backends import agreed_backend, backend_entry, backends_line
 from lacectl.sim.frames import FrameRecorder
-from lacectl.sim.inputs import InitialCondition
+from lacectl.sim.inputs import InitialCondition, Move
 from lacectl.sim.scene import SceneConfig
 from lacectl.task.conditions import resolve_conditions, sample_conditions
 from lacectl.task.cost import DemonstrationCost
@@ -165,6 +166,36 @@ def cmd_demo(args) -> int:
         print(f"wrote {saved} (replay it: lacectl replay {saved} --html replay.html)")
     system.close()
     return 0      # it ran: the verdicts above are the result (a failed stage is not a failed command)
+
+
+def cmd_feasibility(args) -> int:
+    """Whether two arms can follow a demonstration's setpoints; a closed-loop one's moves come from a rollout."""
+    from lacectl.controllers.policies import OpenLoopPolicy
+    from lacectl.run.feasibility import check_feasibility, write_joint_trajectory
+    demo, backend = resolve_demonstration(args.demonstration or "open-loop", args.backend)
+    policy = demo.policy(args.stage)
+    if isinstance(policy, OpenLoopPolicy):
+        moves, source = policy.moves, "its moves (open loop: no rollout needed)"
+    else:
+        _known_backend(args.backend)
+        system = make_system(backend, _scene(args))
+        ic = InitialCondition.nominal() if args.condition is None else _condition(args)
+        traj = rollout(system, policy, ic, task=Task(demo.stage_ends(args.stage)))
+        system.close()
+        moves = [Move(r.move.reshape(2, 4), r.name) for r in traj.records]
+        source = f"a {backend} rollout from {ic.label!r} ({len(moves)} moves)"
+    print(f"{console_text(demo.name)}: {source}; checking {args.robot} arms, {args.stride} control update(s) a step",
+          flush=True)
+    report = check_feasibility(_scene(args), moves, robot=args.robot, policy=demo.name, stride=args.stride)
+    print(report.table())
+    if args.out:
+        Path(args.out).write_text(json.dumps(report.to_dict(), indent=1))
+        print(f"wrote {args.out}")
+    if args.export_joints:
+        write_joint_trajectory(report, args.export_joints)
+        print(f"wrote the arms' joint trajectory ({len(report.times)} steps, {report.times[-1]:.2f} s) to "
+              f"{args.export_joints}{'' if report.feasible else '; NOT feasible throughout: do not replay it'}")
+    return 0
 
 
 def cmd_cost(args) -> int:
@@ -402,6 +433,21 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--save", default=None, metavar="FILE", help="write the episode as a trajectory file "
                    "(.npz; replay it with lacectl replay FILE --html OUT.html)")
     d.set_defaults(func=cmd_demo)
+    fe = sub.add_parser("feasibility", formatter_class=_Help, help="can two arms (iiwa) follow a demonstration? per "
+                        "move: tracking, joint-limit and speed margins, manipulability, the arms' clearance")
+    fe.add_argument("--demonstration", default=None, help="built-in name or YAML file (default: open-loop)")
+    fe.add_argument("--backend", default=None, help=backend_help + "; only a closed-loop demonstration runs on it")
+    fe.add_argument("--stage", type=_stage, default="all", help=STAGE_HELP)
+    fe.add_argument("--condition", type=_count(0), default=None, help="closed loop: the rollout's condition "
+                    "(default: nominal)")
+    fe.add_argument("--conditions", default=None, help="the set --condition picks from; " + CONDITIONS_HELP)
+    fe.add_argument("--scene", default=None, help=SCENE_HELP)
+    fe.add_argument("--robot", default="iiwa14", help="a robot in lacectl/data/robots, or its YAML file")
+    fe.add_argument("--stride", type=_count(1), default=4, help="control updates per IK step (1: every update)")
+    fe.add_argument("--out", default=None, metavar="FILE", help="write the report as JSON")
+    fe.add_argument("--export-joints", default=None, metavar="FILE", help="write the arms' joint positions, rates "
+                    "and gripper widths, a row per IK step, as CSV (docs/arms.md)")
+    fe.set_defaults(func=cmd_feasibility)
     c = sub.add_parser("cost", formatter_class=_Help, help="build the demonstration cost (eq. 4.1) from successful "
                                                            "demonstration runs")
     c.add_argument("--backend", default=None, help=backend_help)

@@ -151,6 +151,20 @@ def read_yaml(path, what: str, error=FileFormatError, allow_empty: bool = False)
     return data
 
 
+def read_xml(path, what: str, error=FileFormatError):
+    """An XML file's root element (a URDF). ElementTree builds elements and strings only; a document type
+    declaration (where entity expansion lives) is refused."""
+    import xml.etree.ElementTree as ET
+    p = existing_file(path, what, error)
+    text = read_text(p, what, error)
+    if "<!DOCTYPE" in text or "<!ENTITY" in text:
+        raise error(f"{what} {p}: declares a document type or entities; refused")
+    try:
+        return ET.fromstring(text)
+    except ET.ParseError as e:
+        raise error(f"{what} {p}: malformed XML: {e}") from e
+
+
 def read_json(path, what: str, error=FileFormatError):
     """A JSON file's contents (json only ever builds dicts, lists, strings and numbers)."""
     p = existing_file(path, what, error)

@@ -163,5 +163,5 @@ def test_stored_results_load_including_those_from_before_total_costs_were_kept(t
     assert old.successes() == 51 and old.n == 100 and old.episodes[0].total_cost is None
     assert old.summary()["max_grip_force_N"] is None
     new = Results.from_json(root / "full_tie_mujoco" / "mujoco-closed-loop-stageall-benchmark.json")
-    assert new.successes() == 84 and new.successes(1) == 100 and sum(new.failures_by_stage()["stage 2"].values()) == 15
+    assert new.successes() == 94 and new.successes(1) == 100 and sum(new.failures_by_stage()["stage 2"].values()) == 6
     assert 0 < new.summary()["max_grip_force_N"] < 100

@@ -32,6 +32,7 @@ nav:
       - Replay an episode in 3-D: replay.md
   - Scene model and deviations: scene-model.md
   - Knots: knots.md
+  - Two iiwa arms: arms.md
   - Results: results.md
   - Model-free RL baselines: rl-baselines.md
   - Writing a backend: writing-a-backend.md

@@ -1,0 +1,208 @@
+"""Differential inverse kinematics for two arms carrying the grippers: one QP per control update (issue 29).
+
+Each update asks for joint rates qd (both arms at once, 2 n of them) that make each gripper frame move as its
+setpoint asks, v* = v_ff + K (pose error), in the least-squares sense (rows weighted: metres and radians),
+with a small pull towards the home posture in the Jacobian's null space (a damping term), subject to
+- each joint's position limits less a margin, reached in no less than one update: (q_lo - q) / dt <= qd;
+- its speed limit |qd| <= v_max, and its acceleration limit |qd - qd_prev| <= a_max dt;
+- every pair of an arm's link capsules and the other arm's capsules or gripper, and each arm's capsules and the
+  shoe, staying `clearance` apart: the distance d's rate, n . (J_a - J_b) qd, at least -(d - clearance) / tau,
+  the linearised velocity-damper constraint of Faverjon and Tournassoud (1987).
+OSQP is set up once, with every row's sparsity fixed, and updated in place each call (Px, Ax, q, l, u).
+The controller reports which constraint was binding where the setpoint could not be followed.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import osqp
+import scipy.sparse as sp
+
+from lacectl.sim.arm import ArmModel
+
+
+def segment_distances(P0, P1, Q0, Q1):
+    """Closest points of segments P0-P1 and Q0-Q1, row by row (m, 3) (Ericson, Real-Time Collision Detection,
+    5.1.9): distances (m,) and the points on each (m, 3)."""
+    d1, d2, r = P1 - P0, Q1 - Q0, P0 - Q0
+    a, e, f = (d1 * d1).sum(1), (d2 * d2).sum(1), (d2 * r).sum(1)
+    c, b = (d1 * r).sum(1), (d1 * d2).sum(1)
+    a_, e_ = np.maximum(a, 1e-12), np.maximum(e, 1e-12)
+    den = a * e - b * b
+    s = np.where(den > 1e-12, np.clip((b * f - c * e) / np.maximum(den, 1e-12), 0, 1), 0.0)
+    t = (b * s + f) / e_
+    s = np.where(t < 0, np.clip(-c / a_, 0, 1), np.where(t > 1, np.clip((b - c) / a_, 0, 1), s))
+    t = np.clip(t, 0, 1)
+    pa, pb = P0 + d1 * s[:, None], Q0 + d2 * t[:, None]
+    return np.linalg.norm(pa - pb, axis=1), pa, pb
+
+
+def rotation_error(R, R_ref) -> np.ndarray:
+    """Rotation vector (world frame) taking R to R_ref."""
+    E = R_ref @ R.T
+    c = np.clip((np.trace(E) - 1) / 2, -1.0, 1.0)
+    w = np.array([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]])
+    angle = np.arccos(c)
+    s = np.sin(angle)
+    if s < 1e-9:
+        return 0.5 * w if angle < 1.0 else np.pi * np.sqrt(np.clip((np.diag(E) + 1) / 2, 0, 1))
+    return w * angle / (2 * s)
+
+
+@dataclass
+class Obstacle:
+    """A capsule fixed in the world (the shoe: its axis and radius)."""
+    a: np.ndarray
+    b: np.ndarray
+    radius: float
+
+
+@dataclass
+class StepReport:
+    position_error: np.ndarray      # (2,) m, each gripper's distance to its setpoint after the step
+    rotation_error: np.ndarray      # (2,) rad
+    limit_margin: np.ndarray        # (2,) rad: each arm's closest joint to its position limits
+    speed_fraction: np.ndarray      # (2,) the fastest joint's |qd| / v_max
+    manipulability: np.ndarray      # (2,) sqrt(det(J J^T))
+    arm_distance: float             # m between the arms' surfaces (capsules and the other's gripper)
+    shoe_distance: float            # m, an arm's surface to the shoe's
+    binding: str                    # '' or which constraint held a gripper back: joint limit, speed, collision
+    solved: bool
+
+
+class TwoArmDiffIK:
+    """The QP for both arms, left then right (`arm.bases`); `obstacles` are fixed capsules (the shoe)."""
+
+    def __init__(self, arm: ArmModel, dt: float, obstacles=(), gripper_half_length: float = 0.073,
+                 gripper_radius: float = 0.06, clearance: float = 0.02,
+                 gain: float = 20.0, tau: float = 0.25, posture: float = 1e-3, rotation_weight: float = 0.3,
+                 limit_gain: float = 1e-3):
+        self.arm, self.dt, self.n = arm, dt, arm.dof
+        self.bases = [arm.bases["left"], arm.bases["right"]]
+        self.obstacles, self.clearance = list(obstacles), clearance
+        # the gripper as a capsule along its finger travel (body x) through its centre, wide enough for the fingers
+        self.gripper_half_length, self.gripper_radius = gripper_half_length, gripper_radius
+        self.gain, self.tau, self.posture, self.wr, self.limit_gain = gain, tau, posture, rotation_weight, limit_gain
+        k = len(arm.capsules)
+        # distance rows: left capsule i (k: its gripper) against right capsule j (k: its gripper), grippers
+        # against each other left out (the floating scene has them too); then each arm's capsules against each obstacle
+        self.pairs = [(i, j) for i in range(k + 1) for j in range(k + 1) if (i, j) != (k, k)]
+        self._pair_index = tuple(np.array(x) for x in zip(*self.pairs))
+        self.shoe_rows = [(side, i, o) for side in range(2) for i in range(k) for o in range(len(self.obstacles))]
+        N = 2 * self.n
+        self.m = N + len(self.pairs) + len(self.shoe_rows)
+        pattern = np.vstack([np.eye(N), np.ones((len(self.pairs), N)), np.zeros((len(self.shoe_rows), N))])
+        for r, (side, _, _) in enumerate(self.shoe_rows):
+            pattern[N + len(self.pairs) + r, side * self.n:(side + 1) * self.n] = 1.0
+        rows, cols = np.nonzero(pattern)
+        order = np.lexsort((rows, cols))                     # CSC order: by column, then row
+        self._A_idx = (rows[order], cols[order])
+        iu = np.triu_indices(N)
+        order = np.lexsort((iu[0], iu[1]))
+        self._P_idx = (iu[0][order], iu[1][order])
+        self.solver = osqp.OSQP()
+        self.solver.setup(P=sp.triu(np.ones((N, N)), format="csc"), q=np.zeros(N), A=sp.csc_matrix(pattern),
+                          l=-np.ones(self.m), u=np.ones(self.m), verbose=False, eps_abs=1e-7, eps_rel=1e-7,
+                          polishing=False, max_iter=4000, warm_starting=True)
+        self.qd = np.zeros(N)
+        self.posture_target = np.tile(arm.home, (2, 1))   # the posture term's pull (the checker sets the start)
+        self._mid, self._half = (arm.upper + arm.lower) / 2, (arm.upper - arm.lower) / 2
+
+    def step(self, q: np.ndarray, targets, target_velocities=None) -> tuple[np.ndarray, StepReport]:
+        """One update from joint positions q (2, n) towards `targets` (two 4x4 gripper frames; their spatial
+        velocities (2, 6) as feed-forward); the new q and the report (its errors and margins are those at q, the
+        configuration this update starts from, against this update's targets)."""
+        n, N, dt = self.n, 2 * self.n, self.dt
+        H, g, lo, hi = np.zeros((N, N)), np.zeros(N), np.empty(N), np.empty(N)
+        W = np.diag([1, 1, 1, self.wr, self.wr, self.wr])
+        ql, qu = self.arm.lower + self.arm.limit_margin, self.arm.upper - self.arm.limit_margin
+        segs = []
+        pe, re, margin, manip = (np.zeros(2) for _ in range(4))
+        for s in range(2):
+            G, J, origins, axes = self.arm.jacobian(q[s], self.bases[s])
+            pe[s] = np.linalg.norm(targets[s][:3, 3] - G[:3, 3])
+            re[s] = np.linalg.norm(rotation_error(G[:3, :3], targets[s][:3, :3]))
+            margin[s] = np.min(np.minimum(q[s] - self.arm.lower, self.arm.upper - q[s]))
+            manip[s] = np.sqrt(max(np.linalg.det(J @ J.T), 0.0))
+            v = np.zeros(6) if target_velocities is None else np.array(target_velocities[s], dtype=float)
+            v[:3] += self.gain * (targets[s][:3, 3] - G[:3, 3])
+            v[3:] += self.gain * rotation_error(G[:3, :3], targets[s][:3, :3])
+            sl = slice(s * n, (s + 1) * n)
+            H[sl, sl] = J.T @ W @ J + self.posture * np.eye(n)
+            # the posture's pull to its target, and a push from the limits: the gradient of sum(((q - mid) / half)^8),
+            # flat over most of the range and steep in its last fifth (the redundancy resolution of Liegeois, 1977)
+            x = (q[s] - self._mid) / self._half
+            g[sl] = (-J.T @ W @ v - self.posture * 0.5 * (self.posture_target[s] - q[s])
+                     + self.limit_gain * 8 * x ** 7 / self._half)
+            brake = self.arm.max_acceleration * dt
+            lo[sl] = np.maximum.reduce([(ql - q[s]) / dt, -self.arm.max_speed, self.qd[sl] - brake])
+            hi[sl] = np.minimum.reduce([(qu - q[s]) / dt, self.arm.max_speed, self.qd[sl] + brake])
+            S, R = self.arm.segments(origins)
+            half = self.gripper_half_length
+            grip = np.array([G[:3, 3] - half * G[:3, 0], G[:3, 3] + half * G[:3, 0]])
+            segs.append((np.concatenate([S, grip[None]]), np.append(R, self.gripper_radius), origins, axes))
+        bad = lo > hi                                        # a joint too fast to stop short of its limit
+        lo[bad] = hi[bad] = 0.5 * (lo[bad] + hi[bad])
+        A = np.zeros((self.m, N))
+        A[:N] = np.eye(N)
+        l, u = np.concatenate([lo, np.full(self.m - N, -np.inf)]), np.concatenate([hi, np.full(self.m - N, np.inf)])
+        (Sa, Ra, oa, aa), (Sb, Rb, ob, ab) = segs
+        I, J = self._pair_index
+        d, pa, pb = segment_distances(Sa[I, 0], Sa[I, 1], Sb[J, 0], Sb[J, 1])
+        d -= Ra[I] + Rb[J]
+        arm_distance = float(d.min())
+        for r in np.flatnonzero(d < 0.3):                  # beyond, no update can bring a pair within clearance
+            nrm = (pa[r] - pb[r]) / max(np.linalg.norm(pa[r] - pb[r]), 1e-9)
+            A[N + r, :n] = nrm @ ArmModel.point_jacobian(oa, aa, pa[r], self._moved_by(I[r]))
+            A[N + r, n:] = -(nrm @ ArmModel.point_jacobian(ob, ab, pb[r], self._moved_by(J[r])))
+            l[N + r] = -(d[r] - self.clearance) / self.tau
+        shoe_distance = np.inf
+        if self.shoe_rows:
+            side, cap, obs = (np.array(x) for x in zip(*self.shoe_rows))
+            S = np.stack([Sa, Sb])[side, cap]
+            O = np.array([[o.a, o.b] for o in self.obstacles])[obs]
+            d, pa, pb = segment_distances(S[:, 0], S[:, 1], O[:, 0], O[:, 1])
+            d -= np.stack([Ra, Rb])[side, cap] + np.array([o.radius for o in self.obstacles])[obs]
+            shoe_distance = float(d.min())
+            for r in np.flatnonzero(d < 0.3):
+                s_, (_, _, org, ax) = side[r], segs[side[r]]
+                nrm = (pa[r] - pb[r]) / max(np.linalg.norm(pa[r] - pb[r]), 1e-9)
+                row = N + len(self.pairs) + r
+                A[row, s_ * n:(s_ + 1) * n] = nrm @ ArmModel.point_jacobian(org, ax, pa[r], self._moved_by(cap[r]))
+                l[row] = -(d[r] - self.clearance) / self.tau
+        self.solver.update(Px=(H + 1e-9 * np.eye(N))[self._P_idx], q=g, Ax=A[self._A_idx], l=l, u=u)
+        qd = self._solve()
+        solved = qd is not None
+        if not solved:          # the limits cannot all hold (a pair closing faster than it can brake): drop the
+            vmax = np.tile(self.arm.max_speed, 2)        # acceleration limits and keep the rest
+            l[:N] = np.maximum((np.tile(ql, 2) - q.reshape(-1)) / dt, -vmax)
+            u[:N] = np.minimum((np.tile(qu, 2) - q.reshape(-1)) / dt, vmax)
+            self.solver.update(l=l, u=u)
+            qd = self._solve()
+        if qd is None:
+            qd = np.zeros(N)    # nothing holds every constraint: stand still and say so
+        self.qd = qd
+        q_new = q + qd.reshape(2, n) * dt
+        binding = ""
+        act = A @ qd
+        live = np.isfinite(l[N:])
+        if np.any(act[N:][live] <= l[N:][live] + 1e-6 * (1 + np.abs(l[N:][live]))):
+            binding = "collision"
+        elif np.any(near := np.minimum(q_new - self.arm.lower, self.arm.upper - q_new) < self.arm.limit_margin + 1e-3):
+            s, j = divmod(int(np.argmax(near)), n)
+            binding = f"joint limit (joint {j + 1})"
+        elif np.any(np.abs(qd) >= np.tile(self.arm.max_speed, 2) * (1 - 1e-6)):
+            binding = "speed"
+        speed = (np.abs(qd).reshape(2, n) / self.arm.max_speed).max(axis=1)
+        return q_new, StepReport(pe, re, margin, speed, manip, arm_distance, shoe_distance, binding, solved)
+
+    def _solve(self):
+        res = self.solver.solve(raise_error=False)
+        ok = res.x is not None and np.all(np.isfinite(res.x)) and res.info.status in ("solved", "solved inaccurate")
+        return res.x if ok else None
+
+    def _moved_by(self, capsule: int) -> int:
+        """How many joints, from the base, move a point of capsule `capsule` (the gripper's: all)."""
+        caps = self.arm.capsules
+        return self.n if capsule >= len(caps) else caps[capsule][1]

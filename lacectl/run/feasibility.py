@@ -1,0 +1,245 @@
+"""Can two arms follow a policy? The grippers' setpoints, replayed through the arms' differential IK (issue 29).
+
+A policy's moves fix the grippers' setpoints exactly (each move adds its displacement to the commanded goal, and
+the velocity-limited generator walks there in straight lines, `lacectl.sim.gripper_control`), and the gripper
+keeps the scene's orientation throughout. `check_feasibility` walks those setpoints at the control rate through
+`TwoArmDiffIK` from the arms' start configuration (IK of the grippers' start poses from the home posture) and
+reports per move whether the arms kept both grippers on their setpoints (within `tolerance`), with the margins:
+joint limits, speed, manipulability, the arms' distance to each other and to the shoe. A move that loses a
+gripper names the arm and what held it (joint limit, speed, collision, or reach: the setpoint beyond the arm).
+Closed-loop moves depend on the laces, so they come from a rollout (`Trajectory.moves`); open-loop ones need none.
+"""
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from lacectl.controllers.diff_ik import Obstacle, TwoArmDiffIK, rotation_error
+from lacectl.errors import ConfigError
+from lacectl.sim.arm import ArmModel, rpy_matrix
+from lacectl.sim.gripper_control import SetpointGenerator, set_move_goals
+from lacectl.sim.inputs import ARMS, Move
+from lacectl.text import md_cell
+
+REACH_SLACK = 0.005     # m: a setpoint this far past the arm's straightened reach is 'reach', not a limit
+
+
+@dataclass
+class MoveFeasibility:
+    move: int
+    name: str
+    feasible: bool
+    why: str                        # '' or "left arm: joint limit (joint 4)", ...
+    max_position_error: list        # m, per arm
+    max_rotation_error: list        # rad, per arm
+    min_limit_margin: list          # rad, per arm: the closest any joint came to its position limit
+    max_speed_fraction: list        # per arm, of the joint speed limits
+    min_manipulability: list        # per arm
+    min_arm_distance: float         # m between the arms' surfaces
+    min_shoe_distance: float        # m, an arm to the shoe
+    updates: int
+
+
+@dataclass
+class FeasibilityReport:
+    robot: str
+    policy: str
+    tolerance: dict
+    moves: list = field(default_factory=list)
+    start: dict = field(default_factory=dict)       # the start configuration's IK: joints (deg), errors
+    joints: np.ndarray | None = None                # (steps, 2, n) rad, one per IK step
+    rates: np.ndarray | None = None                 # (steps, 2, n) rad/s, the step's joint rates
+    widths: np.ndarray | None = None                # (steps, 2) m, the grippers' commanded widths
+    times: np.ndarray | None = None                 # (steps,) s from the first move's start, at each step's end
+    move_index: np.ndarray | None = None            # (steps,) the move each step belongs to
+
+    @property
+    def feasible(self) -> bool:
+        return all(m.feasible for m in self.moves) and self.start.get("feasible", False)
+
+    def to_dict(self) -> dict:
+        return {"robot": self.robot, "policy": self.policy, "tolerance": self.tolerance, "feasible": self.feasible,
+                "start": self.start, "moves": [asdict(m) for m in self.moves]}
+
+    def table(self) -> str:
+        lines = [f"Arms ({md_cell(self.robot)}) following {md_cell(self.policy)}: "
+                 f"{'feasible' if self.feasible else 'NOT feasible'} (tolerance {self.tolerance['position']} m, "
+                 f"{self.tolerance['rotation']} rad)", "",
+                 "| move | name | feasible | why not | worst error (m) L / R | joint-limit margin (deg) L / R "
+                 "| speed (of limit) L / R | manipulability L / R | arm-arm (m) | arm-shoe (m) |",
+                 "|---|---|---|---|---|---|---|---|---|---|"]
+        for m in self.moves:
+            lines.append(
+                f"| {m.move} | {md_cell(m.name)} | {'yes' if m.feasible else 'no'} | {md_cell(m.why) or '-'} | "
+                f"{m.max_position_error[0]:.4f} / {m.max_position_error[1]:.4f} | "
+                f"{np.degrees(m.min_limit_margin[0]):.1f} / {np.degrees(m.min_limit_margin[1]):.1f} | "
+                f"{m.max_speed_fraction[0]:.2f} / {m.max_speed_fraction[1]:.2f} | "
+                f"{m.min_manipulability[0]:.3f} / {m.min_manipulability[1]:.3f} | {m.min_arm_distance:.3f} | "
+                f"{m.min_shoe_distance:.3f} |")
+        return "\n".join(lines) + "\n"
+
+
+def setpoint_path(scene, moves):
+    """Per control update the two grippers' setpoints (updates, 2, 4: x, y, z, width) and each update's move
+    index, from the scene's start poses, exactly as the simulator's generators walk them."""
+    g = scene.gripper
+    gens = [SetpointGenerator(scene.controller, g.left_position, g.start_width),
+            SetpointGenerator(scene.controller, g.right_position, g.start_width)]
+    path, index = [], []
+    for t, move in enumerate(moves):
+        set_move_goals(gens, move if isinstance(move, Move) else Move(move), g.max_width)
+        while not all(sp.reached for sp in gens):
+            for sp in gens:
+                sp.update()
+            path.append([list(sp.current) for sp in gens])
+            index.append(t)
+        if not path or index[-1] != t:                     # a move that asks for no motion: one update
+            path.append([list(sp.current) for sp in gens])
+            index.append(t)
+    return np.array(path), np.array(index)
+
+
+def _frames(scene, points):
+    """4x4 gripper targets at these setpoints, the scene's orientation kept."""
+    rots = [rpy_matrix(scene.gripper.left_rpy), rpy_matrix(scene.gripper.right_rpy)]
+    T = np.tile(np.eye(4), (2, 1, 1))
+    for s in range(2):
+        T[s, :3, :3] = rots[s]
+        T[s, :3, 3] = points[s, :3]
+    return T
+
+
+def shoe_obstacle(scene) -> Obstacle:
+    c, L = np.array(scene.shoe.center, dtype=float), scene.shoe.length
+    return Obstacle(c - [L / 2, 0, 0], c + [L / 2, 0, 0], scene.shoe.radius)
+
+
+def _solve_ik(arm, base, T, q, iterations=100):
+    """Damped least-squares (Levenberg-Marquardt) IK of frame T from q; the joints and the remaining errors."""
+    for _ in range(iterations):
+        G, J, _, _ = arm.jacobian(q, base)
+        e = np.concatenate([T[:3, 3] - G[:3, 3], rotation_error(G[:3, :3], T[:3, :3])])
+        if np.abs(e).max() < 1e-10:
+            break
+        q = q + J.T @ np.linalg.solve(J @ J.T + 1e-6 * np.eye(6), e)
+    return q, np.linalg.norm(e[:3]), np.linalg.norm(e[3:])
+
+
+def start_configuration(arm, scene, path=None, every: int = 100):
+    """IK of the grippers' start poses, the arm's redundancy and wrist branch chosen to last: every solution from a
+    grid of seeds round the home posture that lies within the joint limits (less the margin) is followed by
+    point-wise IK along the setpoint `path` (every `every`-th update; None: the start alone), and the one that
+    keeps the most margin to the limits the whole way is taken. Joint positions (2, n) and the start's position
+    and rotation errors per arm (2, 2)."""
+    starts = np.array([scene.gripper.left_position, scene.gripper.right_position], dtype=float)
+    T = _frames(scene, starts)
+    lo, hi = arm.lower + arm.limit_margin, arm.upper - arm.limit_margin
+    q, err = np.tile(arm.home, (2, 1)), np.full((2, 2), np.inf)
+    seeds = [arm.home + np.radians([a, b, 0, c, d, e, f]) for a in (-45, 0, 45) for b in (-40, 0, 40)
+             for c in (-40, 0, 40) for d in (-90, 90) for e in (-60, 60) for f in (-90, 90)]
+    later = [] if path is None else [_frames(scene, p) for p in path[::every]]
+    for s, side in enumerate(ARMS):
+        found = []
+        for seed in seeds:
+            sol, pe, re = _solve_ik(arm, arm.bases[side], T[s], seed.copy(), 30)
+            sol = (sol + np.pi) % (2 * np.pi) - np.pi
+            if pe < 1e-8 and re < 1e-8 and np.all(sol >= lo) and np.all(sol <= hi) and \
+                    not any(np.abs(sol - f).max() < 1e-3 for f in found):
+                found.append(sol)
+        best = -np.inf
+        for sol in found:
+            worst, qk = np.minimum(sol - lo, hi - sol).min(), sol
+            for F in later:
+                qk, pe, _ = _solve_ik(arm, arm.bases[side], F[s], qk.copy(), 20)
+                worst = min(worst, np.minimum(qk - lo, hi - qk).min() if pe < 1e-4 else -np.inf)
+                if worst <= best:
+                    break
+            if worst > best:
+                best, q[s] = worst, sol
+                err[s] = 0.0, 0.0
+        if not found:
+            q[s], pe, re = _solve_ik(arm, arm.bases[side], T[s], arm.home.copy())
+            err[s] = pe, re
+    return q, err
+
+
+def check_feasibility(scene, moves, robot: str = "iiwa14", policy: str = "", position_tolerance: float = 0.005,
+                      rotation_tolerance: float = 0.05, stride: int = 1) -> FeasibilityReport:
+    """Whether the arms follow these moves' setpoints; `stride` control updates per IK step (1: the control rate)."""
+    if stride < 1:
+        raise ConfigError(f"stride = {stride}: must be >= 1")
+    arm = ArmModel.load(robot, gripper_depth=scene.gripper.body_size[1])
+    dt = scene.controller.update_period * stride
+    g = scene.gripper
+    ik = TwoArmDiffIK(arm, dt, obstacles=[shoe_obstacle(scene)], gripper_half_length=g.body_size[0] / 2)
+    rep = FeasibilityReport(arm.name, policy, {"position": position_tolerance, "rotation": rotation_tolerance})
+    path, index = setpoint_path(scene, moves)
+    q, err = start_configuration(arm, scene, path[:, :, :3])
+    ik.posture_target = q.copy()
+    margin = np.minimum(q - arm.lower, arm.upper - q).min(axis=1)
+    rep.start = {"feasible": bool(err[:, 0].max() < position_tolerance and err[:, 1].max() < rotation_tolerance),
+                 "joints_deg": np.degrees(q).round(2).tolist(), "position_error": err[:, 0].tolist(),
+                 "rotation_error": err[:, 1].tolist(), "limit_margin_deg": np.degrees(margin).round(2).tolist()}
+    path, index = path[stride - 1::stride], index[stride - 1::stride]
+    names = [getattr(m, "name", "") for m in moves]
+    frames = [_frames(scene, p) for p in path]
+    joints, rates = [], []
+    shoulder = [arm.frames(arm.home, arm.bases[s])[0][1] for s in ARMS]
+    reach = sum(np.linalg.norm(arm.joints[i].origin[:3, 3]) for i in range(2, arm.dof)) + arm.flange_offset + \
+        arm.gripper_offset
+    for t in range(len(moves)):
+        steps = np.flatnonzero(index == t)
+        worst = {"pe": np.zeros(2), "re": np.zeros(2), "margin": np.full(2, np.inf), "speed": np.zeros(2),
+                 "manip": np.full(2, np.inf), "arm": np.inf, "shoe": np.inf}
+        why = ""
+        for k in steps:
+            v = None
+            if k + 1 < len(frames):
+                v = np.zeros((2, 6))
+                v[:, :3] = (frames[k + 1][:, :3, 3] - frames[k][:, :3, 3]) / dt
+            q, r = ik.step(q, frames[k], v)
+            joints.append(q.copy())
+            rates.append(ik.qd.reshape(2, -1).copy())
+            worst["pe"] = np.maximum(worst["pe"], r.position_error)
+            worst["re"] = np.maximum(worst["re"], r.rotation_error)
+            worst["margin"] = np.minimum(worst["margin"], r.limit_margin)
+            worst["speed"] = np.maximum(worst["speed"], r.speed_fraction)
+            worst["manip"] = np.minimum(worst["manip"], r.manipulability)
+            worst["arm"], worst["shoe"] = min(worst["arm"], r.arm_distance), min(worst["shoe"], r.shoe_distance)
+            lost = (r.position_error > position_tolerance) | (r.rotation_error > rotation_tolerance)
+            if lost.any() and not why:
+                s = int(np.argmax(lost))
+                far = np.linalg.norm(frames[k][s, :3, 3] - shoulder[s]) > reach + REACH_SLACK
+                cause = "reach" if far else (r.binding or "singularity")
+                why = (f"{ARMS[s]} arm: {cause} at {k * dt:.2f} s (error {r.position_error[s] * 1e3:.1f} mm, "
+                       f"{r.rotation_error[s]:.3f} rad)")
+        rep.moves.append(MoveFeasibility(
+            t, names[t] if t < len(names) else "", not why, why, worst["pe"].tolist(), worst["re"].tolist(),
+            worst["margin"].tolist(), worst["speed"].tolist(), worst["manip"].tolist(), float(worst["arm"]),
+            float(worst["shoe"]), int(steps.size)))
+    rep.joints, rep.rates = np.array(joints), np.array(rates)
+    rep.widths, rep.move_index = path[:, :, 3].copy(), index.copy()
+    rep.times = (np.arange(len(index)) + 1) * dt
+    return rep
+
+
+def write_joint_trajectory(report: FeasibilityReport, path) -> None:
+    """The arms' joint trajectory as CSV, a row per IK step: time [s] (at the step's end), move, whether the
+    checker found that move executable, then per arm (left, right) its joint positions q1..qn [rad] and rates
+    qd1..qn [rad/s], then each gripper's commanded width [m]. Replay only a trajectory feasible throughout."""
+    n = report.joints.shape[2]
+    head = ["time_s", "move", "feasible"]
+    for arm in ARMS:
+        head += [f"{arm}_q{i}" for i in range(1, n + 1)] + [f"{arm}_qd{i}" for i in range(1, n + 1)]
+    head += [f"{arm}_width_m" for arm in ARMS]
+    ok = {m.move: m.feasible for m in report.moves}
+    lines = [",".join(head)]
+    for k, t in enumerate(report.times):
+        move = int(report.move_index[k])
+        cells = [f"{t:.4f}", str(move), str(int(ok[move]))]
+        for s in range(2):
+            cells += [f"{x:.6f}" for x in report.joints[k, s]] + [f"{x:.6f}" for x in report.rates[k, s]]
+        lines.append(",".join(cells + [f"{w:.5f}" for w in report.widths[k]]))
+    Path(path).write_text("\n".join(lines) + "\n")

@@ -1,0 +1,189 @@
+"""A serial arm carrying the scene's gripper: kinematics from a URDF, limits and link volumes from data (issue 29).
+
+`ArmModel.load("iiwa14")` reads lacectl/data/robots/iiwa14.yaml and the URDF it names (from a maintained package,
+pybullet_data's kuka_iiwa). Forward kinematics, the gripper frame's geometric Jacobian and the link capsules are
+numpy, so that checking what the arms can do (lacectl.run.feasibility) needs no physics engine. The gripper is
+mounted with its fingers along the flange's z axis (body +y, the direction the fingers point) and its finger
+travel along the flange's x, the body's centre half its depth out from the flange face.
+"""
+from __future__ import annotations
+
+import importlib.util
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from lacectl.errors import ConfigError
+from lacectl.files import read_xml, read_yaml, require_keys
+
+ROBOTS = Path(__file__).resolve().parents[1] / "data" / "robots"
+# gripper frame in the flange frame: body x = flange x, body y (fingers) = flange z, body z = -flange y
+FLANGE_TO_GRIPPER = np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])
+
+
+def rpy_matrix(rpy) -> np.ndarray:
+    """URDF's fixed-axis roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def _floats(text, n, what):
+    try:
+        v = [float(x) for x in (text or "").split()]
+    except ValueError:
+        v = []
+    if len(v) != n or not all(math.isfinite(x) for x in v):
+        raise ConfigError(f"{what} = {text!r}: expected {n} numbers")
+    return v
+
+
+@dataclass(frozen=True)
+class Joint:
+    name: str
+    origin: np.ndarray      # 4x4, parent link frame -> joint frame at q = 0
+    axis: np.ndarray        # (3,), in the joint frame
+    lower: float
+    upper: float
+
+
+def _chain(urdf: Path, tip: str) -> list[Joint]:
+    """The revolute joints from the URDF's root to link `tip`, in order."""
+    root = read_xml(urdf, "URDF", ConfigError)
+    by_child = {}
+    for j in root.findall("joint"):
+        child = j.find("child")
+        if child is not None:
+            by_child[child.get("link")] = j
+    chain, link = [], tip
+    while link in by_child:
+        j = by_child[link]
+        o = j.find("origin")
+        T = np.eye(4)
+        if o is not None:
+            T[:3, :3] = rpy_matrix(_floats(o.get("rpy", "0 0 0"), 3, f"{urdf}: joint {j.get('name')} rpy"))
+            T[:3, 3] = _floats(o.get("xyz", "0 0 0"), 3, f"{urdf}: joint {j.get('name')} xyz")
+        if j.get("type") != "revolute":
+            raise ConfigError(f"{urdf}: joint {j.get('name')} is {j.get('type')!r}; an arm's chain is revolute only")
+        a, lim = j.find("axis"), j.find("limit")
+        axis = np.array(_floats(a.get("xyz") if a is not None else "1 0 0", 3, f"joint {j.get('name')} axis"))
+        chain.append(Joint(j.get("name"), T, axis / np.linalg.norm(axis), float(lim.get("lower")),
+                           float(lim.get("upper"))))
+        link = j.find("parent").get("link")
+    if not chain:
+        raise ConfigError(f"{urdf}: no joint leads to link {tip!r}")
+    return chain[::-1]
+
+
+def _axis_rotation(axis, q) -> np.ndarray:
+    x, y, z = axis
+    c, s, C = math.cos(q), math.sin(q), 1 - math.cos(q)
+    return np.array([[c + x * x * C, x * y * C - z * s, x * z * C + y * s],
+                     [y * x * C + z * s, c + y * y * C, y * z * C - x * s],
+                     [z * x * C - y * s, z * y * C + x * s, c + z * z * C]])
+
+
+@dataclass
+class ArmModel:
+    """One arm: its joint chain, limits, link capsules and the gripper's mounting. Base frames are per arm
+    (`bases`: name -> 4x4 world frame)."""
+    name: str
+    joints: list
+    flange_offset: float
+    gripper_offset: float           # m from the flange face to the gripper body's centre, along the flange z
+    max_speed: np.ndarray           # rad/s per joint
+    max_acceleration: float
+    limit_margin: float             # rad
+    max_torque: np.ndarray
+    capsules: list                  # (from joint index, to joint index or 'flange', radius)
+    bases: dict
+    home: np.ndarray
+
+    @property
+    def dof(self) -> int:
+        return len(self.joints)
+
+    @property
+    def lower(self) -> np.ndarray:
+        return np.array([j.lower for j in self.joints])
+
+    @property
+    def upper(self) -> np.ndarray:
+        return np.array([j.upper for j in self.joints])
+
+    @classmethod
+    def load(cls, robot: str = "iiwa14", gripper_depth: float = 0.0725) -> "ArmModel":
+        """The robot's data file (a name in lacectl/data/robots, or a path) and the URDF it names."""
+        path = Path(robot) if str(robot).endswith((".yaml", ".yml")) else ROBOTS / f"{robot}.yaml"
+        if not path.is_file():
+            known = sorted(p.stem for p in ROBOTS.glob("*.yaml"))
+            raise ConfigError(f"robot = {robot!r}: no such robot; known: {', '.join(known)}")
+        d = require_keys(read_yaml(path, "robot", ConfigError), ("model", "max_joint_speed_deg",
+                         "max_joint_acceleration", "joint_limit_margin_deg", "max_joint_torque", "capsules", "bases",
+                         "home_deg"), path, "robot", ConfigError)
+        m = require_keys(d["model"], ("package", "file", "flange_link", "flange_offset"), path, "robot model",
+                         ConfigError)
+        spec = importlib.util.find_spec(m["package"])
+        if spec is None or not spec.submodule_search_locations:
+            raise ConfigError(f"{path}: model package {m['package']!r} is not installed")
+        urdf = Path(list(spec.submodule_search_locations)[0]) / m["file"]
+        joints = _chain(urdf, m["flange_link"])
+        n = len(joints)
+
+        def vec(key, scale=1.0):
+            v = np.asarray(d[key], dtype=float) * scale
+            if v.shape != (n,):
+                raise ConfigError(f"{path}: {key} has {v.size} entries; the arm has {n} joints")
+            return v
+        bases = {}
+        for side, b in d["bases"].items():
+            T = np.eye(4)
+            T[:3, :3] = rpy_matrix((0.0, 0.0, math.radians(float(b.get("yaw_deg", 0.0)))))
+            T[:3, 3] = _floats(" ".join(map(str, b["position"])), 3, f"{path}: bases.{side}.position")
+            bases[side] = T
+        caps = [(int(c["from"]), n if c["to"] == "flange" else int(c["to"]), float(c["radius"]))
+                for c in d["capsules"]]
+        return cls(path.stem, joints, float(m["flange_offset"]), gripper_depth / 2, vec("max_joint_speed_deg",
+                   math.pi / 180), float(d["max_joint_acceleration"]), math.radians(d["joint_limit_margin_deg"]),
+                   vec("max_joint_torque"), caps, bases, vec("home_deg", math.pi / 180))
+
+    def frames(self, q, base: np.ndarray):
+        """World frames along the chain at q: `origins` (n + 1, 3), joint i's origin for i < n and the flange
+        last; `axes` (n, 3), each joint's axis in the world; and the gripper body's 4x4 frame."""
+        T = base.copy()
+        origins, axes = [], []
+        for j, qi in zip(self.joints, q):
+            T = T @ j.origin
+            origins.append(T[:3, 3].copy())
+            axes.append(T[:3, :3] @ j.axis)
+            R = np.eye(4)
+            R[:3, :3] = _axis_rotation(j.axis, qi)
+            T = T @ R
+        flange = T[:3, 3] + T[:3, 2] * self.flange_offset
+        origins.append(flange)
+        G = np.eye(4)
+        G[:3, :3] = T[:3, :3] @ FLANGE_TO_GRIPPER
+        G[:3, 3] = flange + T[:3, 2] * self.gripper_offset
+        return np.array(origins), np.array(axes), G
+
+    @staticmethod
+    def point_jacobian(origins, axes, point, upto: int) -> np.ndarray:
+        """3 x n: how `point`, rigidly on the link after joint `upto - 1`, moves with each joint's rate."""
+        J = np.zeros((3, len(axes)))
+        J[:, :upto] = np.cross(axes[:upto], point - origins[:upto]).T
+        return J
+
+    def jacobian(self, q, base):
+        """The gripper frame (4x4) and its 6 x n geometric Jacobian (linear rows first, world frame)."""
+        origins, axes, G = self.frames(q, base)
+        J = np.vstack([self.point_jacobian(origins, axes, G[:3, 3], self.dof), axes.T])
+        return G, J, origins, axes
+
+    def segments(self, origins):
+        """The link capsules at these origins: (k, 2, 3) end points and (k,) radii."""
+        return (np.array([[origins[a], origins[b]] for a, b, _ in self.capsules]),
+                np.array([r for _, _, r in self.capsules]))
