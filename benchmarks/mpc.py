@@ -14,7 +14,7 @@ how many solves end more than 0.1 % above it. Also the largest change of the pla
 between the default and OSQP without the finish (the settings Table 5.1 ran with), at du = 0.01 and 0.1.
 
 Uses a trained model (--model, default the shipped 7-step one), or --random for an Appendix-A-sized
-model with random weights. Writes benchmarks/results/mpc_speed.json.
+model with random weights. Writes benchmarks/results/mpc_speed.json (or --out).
 Usage: python benchmarks/mpc.py [--model DIR | --random] [--problems 50] [--states 20] [--repeats 3]
 """
 import argparse
@@ -29,6 +29,7 @@ import torch
 from lacectl.controllers.demonstration import Demonstration
 from lacectl.controllers.mpc import ExportedAIS, LatentQP
 from lacectl.files import read_model
+from yardstick import host_load
 
 SHIPPED = Path(__file__).parent / "results" / "ais" / "models" / "7step"
 # label: (solver, options); "osqp-unrefined" is the default path as it was before the active-set finish
@@ -85,6 +86,9 @@ def main():
     ap.add_argument("--states", type=int, default=20, help="tolerance study: observations, each at t = 0..T-1")
     ap.add_argument("--repeats", type=int, default=3, help="passes per solver; the fastest is kept")
     ap.add_argument("--horizon", type=int, default=7)
+    ap.add_argument("--speed-only", action="store_true", help="the solve times alone: no tolerance study and no "
+                    "first-move comparison (minutes less)")
+    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "mpc_speed.json"))
     args = ap.parse_args()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {0})
@@ -106,6 +110,7 @@ def main():
         if demo:
             demo_ubar = Demonstration.load(demo).policy(1).params.reshape(-1, ais.act_dim)
     T = ais.horizon
+    load_before = host_load()
     ubar = np.random.default_rng(1).uniform(-0.1, 0.1, (T, ais.act_dim))
     zs = np.random.default_rng(2).normal(size=(args.problems, ais.latent))
     problems = [(z, t) for z in zs for t in range(T)]
@@ -125,7 +130,7 @@ def main():
     med = {s: float(np.median(r[1])) for s, r in runs.items()}
     out = {"machine": f"{platform.machine()}, one core", "horizon": args.horizon, "latent": ais.latent,
            "inputs": ais.act_dim, "moves_per_task": T, "solves_per_solver": len(problems), "du": 0.01,
-           "repeats": args.repeats, "model": label,
+           "repeats": args.repeats, "model": label, "load_before": load_before,
            "solvers": {s: {"median_ms": med[s] * 1e3, "p90_ms": float(np.percentile(runs[s][1], 90)) * 1e3,
                            "ratio_to_osqp": med[s] / med["osqp"], "max_diff_to_ipopt": worst[s],
                            "max_rel_cost_above_lowest": float(gap[s].max()),
@@ -138,6 +143,8 @@ def main():
         print(f"| {s} | {r['median_ms']:.3f} | {r['p90_ms']:.3f} | {r['ratio_to_osqp']:.1f} | "
               f"{r['max_diff_to_ipopt']:.1e} | {r['max_rel_cost_above_lowest']:.1e} | "
               f"{r['solves_above_lowest_by_0.1%']} |")
+    if args.speed_only:
+        return finish(out, med, Path(args.out))
 
     # the tolerance study: du = 0.1, observations near the data, against the exact optimum
     sbar = demo_ubar if demo_ubar is not None and demo_ubar.shape == ubar.shape else ubar
@@ -185,10 +192,16 @@ def main():
                                              "max_rel_cost_before_above_now": max(c)}
         print(f"du = {du}: planned first move, default against before: max |change| {max(d):.2e} "
               f"({max(d) / du:.1%} of du), median {np.median(d):.1e}; cost before up to {max(c):.1e} above now")
-    path = Path(__file__).parent / "results" / "mpc_speed.json"
+    finish(out, med, Path(args.out))
+
+
+def finish(out, med, path):
+    out["load_after"] = host_load()
     path.write_text(json.dumps(out, indent=1))
     print(f"target: median <= 0.2 ms with the built-once OSQP path: "
-          f"{'met' if med['osqp'] <= 2e-4 else 'NOT met'} ({med['osqp'] * 1e3:.3f} ms); wrote {path}")
+          f"{'met' if med['osqp'] <= 2e-4 else 'NOT met'} ({med['osqp'] * 1e3:.3f} ms); the exact finish "
+          f"{med['osqp'] / med['osqp-unrefined'] - 1:+.0%} over OSQP alone (target <= +30 %); load {out['load_before']}"
+          f" before, {out['load_after']} after; wrote {path}")
 
 
 if __name__ == "__main__":
