@@ -18,12 +18,14 @@ from lacectl import make_system
 from lacectl.ais.dataset import DATASET_DEMONSTRATION, AISDataset, generate_dataset
 from lacectl.controllers.demonstration import resolve_demonstration
 from lacectl.controllers.mpc import AISMPC
+from lacectl.controllers.policies import OpenLoopPolicy
 from lacectl.errors import ConfigError, LacectlError
 from lacectl.plots import plot_compare, plot_cost_trajectories
 from lacectl.replay import export_replay
 from lacectl.run.evaluation import (Results, build_demonstration_cost, evaluate, journal_paths, remove_journal,
                                     results_name)
 from lacectl.run.executors import make_executor
+from lacectl.run.feasibility import check_feasibility, write_joint_trajectory
 from lacectl.run.journal import Interrupted, RunLock, interrupted
 from lacectl.run.progress import Progress
 from lacectl.run.rollout import rollout
@@ -170,8 +172,6 @@ def cmd_demo(args) -> int:
 
 def cmd_feasibility(args) -> int:
     """Whether two arms can follow a demonstration's setpoints; a closed-loop one's moves come from a rollout."""
-    from lacectl.controllers.policies import OpenLoopPolicy
-    from lacectl.run.feasibility import check_feasibility, write_joint_trajectory
     demo, backend = resolve_demonstration(args.demonstration or "open-loop", args.backend)
     policy = demo.policy(args.stage)
     if isinstance(policy, OpenLoopPolicy):

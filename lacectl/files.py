@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import pickle
 import re
+import xml.etree.ElementTree as ET
 import zipfile
 from contextlib import contextmanager
 from pathlib import Path
@@ -154,7 +155,6 @@ def read_yaml(path, what: str, error=FileFormatError, allow_empty: bool = False)
 def read_xml(path, what: str, error=FileFormatError):
     """An XML file's root element (a URDF). ElementTree builds elements and strings only; a document type
     declaration (where entity expansion lives) is refused."""
-    import xml.etree.ElementTree as ET
     p = existing_file(path, what, error)
     text = read_text(p, what, error)
     if "<!DOCTYPE" in text or "<!ENTITY" in text:

@@ -59,7 +59,8 @@ class MuJoCoSettings:
     solimp: tuple = numbers((0.9, 0.95, 0.001), 3, 0, 1.0, doc="dmin, dmax, width [m]")
     margin: float = number(0.0, 0, REACH, doc="m")
     condim: int = choice(3, (1, 3, 4, 6), doc="contact dimensions: frictionless, sliding, + torsional, + rolling")
-    armature: float = number(1e-3, 0, MAX_MASS, doc="kg m^2 on each lace hinge: 1e-3 keeps the tip links within their limits (docs/scene-model.md)")
+    armature: float = number(1e-3, 0, MAX_MASS, doc="kg m^2 on each lace hinge: 1e-3 keeps the tips within their "
+                             "limits (docs/scene-model.md)")
     limit_solref: tuple = numbers((0.01, 1.0), 2, 0, 10.0, lo_open=True,
                                   doc="the lace joint limits' time constant [s], at least 2 x timestep, and damping "
                                       "ratio: stiffer than contacts, so a pulled lace stays near its limits")
