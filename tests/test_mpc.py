@@ -317,8 +317,10 @@ def test_osqp_equals_bounded_least_squares_on_a_trained_model():
             r = lsq_linear(M, -c, bounds=(lo, hi), method="bvls", tol=1e-15, lsq_solver="exact")
             assert 0 < np.sum(r.active_mask != 0) < len(lo)   # neither interior nor a vertex
             best = qp.predicted_costs(z1, ub + mpc.du * r.x.reshape(ub.shape)).sum()
-            # the same cost two ways, equal to rounding of the terms it cancels (the cost at u_bar, sum c^2)
-            assert abs(best - np.sum((M @ r.x + c) ** 2)) < 1e-9 * max(best, np.sum(c ** 2))
+            # the same cost two ways, equal to rounding of the terms it cancels (the cost at u_bar, sum c^2): a few
+            # 1e-9 of it with the shipped models (2.4e-9 with the 7-step model of December 17); a wrong M or c is
+            # off by far more
+            assert abs(best - np.sum((M @ r.x + c) ** 2)) < 1e-8 * max(best, np.sum(c ** 2))
             U, info = qp.solve(z1, t)
             got = qp.predicted_costs(z1, U).sum()
             assert info.success and info.status == "solved" and abs(got - best) <= 1e-3 * best, (t, got, best)
