@@ -15,7 +15,8 @@ import numpy as np
 
 from lacectl.controllers.demonstration import Demonstration
 from lacectl.run.feasibility import setpoint_path
-from lacectl.sim.arm import ArmModel, rpy_matrix
+from lacectl.sim.arm import ArmModel
+from lacectl.sim.lace_geometry import rpy_matrix
 from lacectl.sim.scene import SceneConfig
 
 NEAR, FAR = 0.45, 0.78

@@ -11,11 +11,9 @@ import json
 import time
 from pathlib import Path
 
-import lacectl
 from lacectl.controllers.demonstration import Demonstration
-from lacectl.controllers.policies import OpenLoopPolicy
-from lacectl.run.feasibility import check_feasibility
-from lacectl.sim.inputs import InitialCondition, Move
+from lacectl.run.feasibility import check_feasibility, demonstration_moves
+from lacectl.sim.inputs import Move
 from lacectl.sim.scene import SceneConfig
 
 OUT = Path(__file__).parent / "results" / "arms"
@@ -27,15 +25,8 @@ HEIGHTS = [0.08, 0.12]          # m between the grippers' orbits, variants of mu
 
 def moves_of(name):
     demo = Demonstration.load(name)
-    policy = demo.policy("all")
-    if isinstance(policy, OpenLoopPolicy):
-        return policy.moves, "its moves"
-    system = lacectl.make_system(demo.backend, SceneConfig())
-    try:
-        traj = lacectl.rollout(system, policy, InitialCondition.nominal(), task=demo.task("all"))
-    finally:
-        system.close()
-    return [Move(r.move.reshape(2, 4), r.name) for r in traj.records], f"a {demo.backend} rollout from nominal"
+    moves, source = demonstration_moves(demo, "all", demo.backend, SceneConfig())
+    return moves, "its moves" if source.startswith("its moves") else f"a {demo.backend} rollout from nominal"
 
 
 def two_heights(dz):

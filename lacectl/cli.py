@@ -18,14 +18,13 @@ from lacectl import make_system
 from lacectl.ais.dataset import DATASET_DEMONSTRATION, AISDataset, generate_dataset
 from lacectl.controllers.demonstration import resolve_demonstration
 from lacectl.controllers.mpc import AISMPC
-from lacectl.controllers.policies import OpenLoopPolicy
 from lacectl.errors import ConfigError, LacectlError
 from lacectl.plots import plot_compare, plot_cost_trajectories
 from lacectl.replay import export_replay
 from lacectl.run.evaluation import (Results, build_demonstration_cost, evaluate, journal_paths, remove_journal,
                                     results_name)
 from lacectl.run.executors import make_executor
-from lacectl.run.feasibility import check_feasibility, write_joint_trajectory
+from lacectl.run.feasibility import check_feasibility, demonstration_moves, write_joint_trajectory
 from lacectl.run.journal import Interrupted, RunLock, interrupted
 from lacectl.run.progress import Progress
 from lacectl.run.rollout import rollout
@@ -34,7 +33,7 @@ from lacectl.run.trajectory import Trajectory
 from lacectl.search import CMAPolicySearch, SearchConfig, recorded_backend
 from lacectl.sim.backends import agreed_backend, backend_entry, backends_line
 from lacectl.sim.frames import FrameRecorder
-from lacectl.sim.inputs import InitialCondition, Move
+from lacectl.sim.inputs import InitialCondition
 from lacectl.sim.scene import SceneConfig
 from lacectl.task.conditions import resolve_conditions, sample_conditions
 from lacectl.task.cost import DemonstrationCost
@@ -172,18 +171,10 @@ def cmd_demo(args) -> int:
 
 def cmd_feasibility(args) -> int:
     """Whether two arms can follow a demonstration's setpoints; a closed-loop one's moves come from a rollout."""
+    _known_backend(args.backend)
     demo, backend = resolve_demonstration(args.demonstration or "open-loop", args.backend)
-    policy = demo.policy(args.stage)
-    if isinstance(policy, OpenLoopPolicy):
-        moves, source = policy.moves, "its moves (open loop: no rollout needed)"
-    else:
-        _known_backend(args.backend)
-        system = make_system(backend, _scene(args))
-        ic = InitialCondition.nominal() if args.condition is None else _condition(args)
-        traj = rollout(system, policy, ic, task=Task(demo.stage_ends(args.stage)))
-        system.close()
-        moves = [Move(r.move.reshape(2, 4), r.name) for r in traj.records]
-        source = f"a {backend} rollout from {ic.label!r} ({len(moves)} moves)"
+    ic = None if args.condition is None else _condition(args)
+    moves, source = demonstration_moves(demo, args.stage, backend, _scene(args), ic)
     print(f"{console_text(demo.name)}: {source}; checking {args.robot} arms, {args.stride} control update(s) a step",
           flush=True)
     report = check_feasibility(_scene(args), moves, robot=args.robot, policy=demo.name, stride=args.stride)

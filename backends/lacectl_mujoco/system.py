@@ -33,7 +33,7 @@ import numpy as np  # noqa: E402
 from lacectl.errors import ConfigError  # noqa: E402
 from lacectl.sim.scene import (MAX_GAIN, MAX_MASS, MAX_TIMESTEP, REACH, backend_settings, choice,  # noqa: E402
                                number, numbers)
-from lacectl.sim.lace_geometry import angles_towards, hanging_angles  # noqa: E402
+from lacectl.sim.lace_geometry import angles_towards, hanging_angles, rpy_matrix  # noqa: E402
 from lacectl.sim import palette  # noqa: E402
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo  # noqa: E402
 NAMES = ("left", "right")
@@ -88,15 +88,6 @@ def engine_settings(scene) -> MuJoCoSettings:
     return eng
 
 
-def _rpy_matrix(rpy):
-    """PyBullet's and ROS's convention: R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
-
-
 def _quat(R) -> np.ndarray:
     q = np.empty(4)
     mujoco.mju_mat2Quat(q, np.asarray(R, dtype=float).reshape(9))
@@ -144,7 +135,7 @@ def scene_xml(scene, eng: MuJoCoSettings) -> str:
     vf, vb = fx * fy * fz, kx * ky * kz
 
     def gripper(name, position, rpy, rgba):
-        q = _v(_quat(_rpy_matrix(rpy)))
+        q = _v(_quat(rpy_matrix(rpy)))
         gc = 1 if c.gravity_compensation else 0
         fingers = ""
         for k, sign in enumerate((-1.0, 1.0)):
@@ -332,7 +323,7 @@ class MuJoCoShoeSystem(ShoeSystem):
         self._all_lace_qpos = np.concatenate(self._lace_qpos)
         self._start = [[float(v) for v in p] for p in (self.scene.gripper.left_position,
                                                       self.scene.gripper.right_position)]
-        self._grip_R = [_rpy_matrix(r) for r in (self.scene.gripper.left_rpy, self.scene.gripper.right_rpy)]
+        self._grip_R = [rpy_matrix(r) for r in (self.scene.gripper.left_rpy, self.scene.gripper.right_rpy)]
         self._spec = mujoco.mjtState.mjSTATE_INTEGRATION
 
     # --- ShoeSystem ----------------------------------------------------------------
@@ -348,7 +339,7 @@ class MuJoCoShoeSystem(ShoeSystem):
 
     def place_lace(self, arm, offsets, rest):
         d, la, side = self.data, self.scene.lace, SIDES[arm]
-        R = _rpy_matrix(offsets[3:]) @ _anchor_rotation(side)
+        R = rpy_matrix(offsets[3:]) @ _anchor_rotation(side)
         d.mocap_pos[self._mocap[arm]] = np.array([0.0, side * la.anchor_y, la.anchor_z]) + offsets[:3]
         d.mocap_quat[self._mocap[arm]] = _quat(R)
         d.qpos[self._lace_qpos[arm]] = (hanging_angles(R, len(la.link_lengths)) if rest is None

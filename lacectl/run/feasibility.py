@@ -18,9 +18,14 @@ import numpy as np
 
 from lacectl.controllers.diff_ik import Obstacle, TwoArmDiffIK, rotation_error
 from lacectl.errors import ConfigError
-from lacectl.sim.arm import ArmModel, rpy_matrix
+from lacectl.controllers.policies import OpenLoopPolicy
+from lacectl.run.rollout import rollout
+from lacectl.sim.arm import ArmModel
+from lacectl.sim.backends import make_system
 from lacectl.sim.gripper_control import SetpointGenerator, set_move_goals
-from lacectl.sim.inputs import ARMS, Move
+from lacectl.sim.inputs import ARMS, InitialCondition, Move
+from lacectl.sim.lace_geometry import rpy_matrix
+from lacectl.task.task import Task
 from lacectl.text import md_cell
 
 REACH_SLACK = 0.005     # m: a setpoint this far past the arm's straightened reach is 'reach', not a limit
@@ -79,6 +84,22 @@ class FeasibilityReport:
                 f"{m.min_manipulability[0]:.3f} / {m.min_manipulability[1]:.3f} | {m.min_arm_distance:.3f} | "
                 f"{m.min_shoe_distance:.3f} |")
         return "\n".join(lines) + "\n"
+
+
+def demonstration_moves(demo, stage, backend: str, scene, condition: InitialCondition | None = None):
+    """The moves a demonstration makes up to the end of `stage`, and where they came from: an open loop's own, a
+    closed loop's from a rollout on `backend` from `condition` (default nominal)."""
+    policy = demo.policy(stage)
+    if isinstance(policy, OpenLoopPolicy):
+        return policy.moves, "its moves (open loop: no rollout needed)"
+    condition = condition or InitialCondition.nominal()
+    system = make_system(backend, scene)
+    try:
+        traj = rollout(system, policy, condition, task=Task(demo.stage_ends(stage)))
+    finally:
+        system.close()
+    moves = [Move(r.move.reshape(2, 4), r.name) for r in traj.records]
+    return moves, f"a {backend} rollout from {condition.label!r} ({len(moves)} moves)"
 
 
 def setpoint_path(scene, moves):

@@ -17,19 +17,11 @@ import numpy as np
 
 from lacectl.errors import ConfigError
 from lacectl.files import read_xml, read_yaml, require_keys
+from lacectl.sim.lace_geometry import rpy_matrix
 
 ROBOTS = Path(__file__).resolve().parents[1] / "data" / "robots"
 # gripper frame in the flange frame: body x = flange x, body y (fingers) = flange z, body z = -flange y
 FLANGE_TO_GRIPPER = np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])
-
-
-def rpy_matrix(rpy) -> np.ndarray:
-    """URDF's fixed-axis roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                     [-sp, cp * sr, cp * cr]])
 
 
 def _floats(text, n, what):

@@ -63,6 +63,15 @@ class LaceGeometry:
         return float(np.max(np.linalg.norm(ends - starts[1:], axis=1))) if len(starts) > 1 else 0.0
 
 
+def rpy_matrix(rpy) -> np.ndarray:
+    """The scene's (and PyBullet's, ROS's, URDF's) fixed-axis roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
 def _universal(R_parent, direction):
     """Angles (about parent x, then y) pointing a child link's z along `direction`."""
     d = R_parent.T @ direction
