@@ -54,7 +54,11 @@ def test_segment_distances_match_a_dense_sampling():
         B = Q0[k] + np.outer(s, Q1[k] - Q0[k])
         brute = np.linalg.norm(A[:, None] - B[None], axis=2).min()
         assert d[k] == pytest.approx(np.linalg.norm(pa[k] - pb[k]))
-        assert brute - 1e-9 <= d[k] + 1e-12 <= brute + 1e-9 or d[k] <= brute
+        assert d[k] <= brute + 1e-12                   # no sampled pair is closer than the closest points ...
+        assert brute - d[k] < 0.02                     # ... and the 401-point sampling comes within its spacing
+        for p, a, b in ((pa[k], P0[k], P1[k]), (pb[k], Q0[k], Q1[k])):          # each point lies on its segment
+            t = np.dot(p - a, b - a) / np.dot(b - a, b - a)
+            assert -1e-12 <= t <= 1 + 1e-12 and np.linalg.norm(a + t * (b - a) - p) < 1e-9
 
 
 def test_the_setpoint_path_is_the_simulators_own(arm):
