@@ -21,6 +21,7 @@ from lacectl.search_log import Generation
 CHECKPOINT = "checkpoint.npz"
 OLD_CHECKPOINT = "checkpoint.pkl"       # lacectl before the plain-data checkpoint: a pickle, never loaded
 FORMAT = "lacectl-cma-checkpoint-2"
+REPLAY_RTOL = 1e-12     # of the candidates' scale: rounding, not another search
 CHECKPOINT_KEYS = ("meta", "X", "f", "best_x", "rng_key", "rng_pos", "rng_has_gauss", "rng_gauss")
 STOP_KEYS = {"generations", "max_evaluations", "max_wall_time"}     # a resumed run may extend these, nothing else
 WHAT = "search checkpoint"
@@ -63,7 +64,7 @@ class Checkpoint:
         n, G = np.asarray(best_x).size, len(self.asked)
         lam = self.asked[0].shape[0] if G else 0
         meta = {"format": FORMAT, "fingerprint": fingerprint, "history": rows,
-                "best_f": best_f, "elapsed": elapsed, "cma": cma.__version__,
+                "best_f": best_f, "elapsed": elapsed, "cma": cma.__version__, "numpy": np.__version__,
                 "cma_seed": _plain_seed(es.opts["seed"]) if es is not None else None}
         states = (self.rng or [np.random.get_state()]) + [np.random.get_state()]
         arrays = {"meta": np.array(json.dumps(meta)),
@@ -112,7 +113,8 @@ class Checkpoint:
                                   f"({ {k: a[k].shape for k in CHECKPOINT_KEYS if k != 'meta'} })")
         rng = [("MT19937", a["rng_key"][i].copy(), int(a["rng_pos"][i]), int(a["rng_has_gauss"][i]),
                 float(a["rng_gauss"][i])) for i in range(2 * G + 2)]
-        es = _replay(path, new_es, seed, X, f, rng, state.get("cma"))
+        es = _replay(path, new_es, seed, X, f, rng,
+                     f"cma {state.get('cma')}, numpy {state.get('numpy', 'unrecorded')}")
         self.asked, self.told, self.rng = [x.copy() for x in X], [v.copy() for v in f], rng[:-1]
         return es, history, a["best_x"].copy(), best_f, elapsed
 
@@ -136,7 +138,9 @@ def _same_search(path, mine: dict, theirs) -> None:
 def _replay(path, new_es: Callable, seed, X, f, rng, written_with):
     """pycma's state after the recorded generations: a fresh ES from `seed`, asked and told again as the loop
     did, each ask checked against the recorded candidates; numpy's random state is set to the recorded one
-    before each step and to the last one after."""
+    before each step and to the last one after. Another numpy or BLAS build rounds pycma's eigendecomposition
+    differently (4e-16 between numpy builds, measured): an ask within REPLAY_RTOL of the recorded candidates is
+    the same ask, and the recorded ones, which were evaluated, are told; a larger difference is another search."""
     try:
         np.random.set_state(rng[0])
         es = new_es(seed)
@@ -144,11 +148,14 @@ def _replay(path, new_es: Callable, seed, X, f, rng, written_with):
             es.stop()                   # as the loop does before every ask (stop_reason)
             np.random.set_state(rng[1 + 2 * g])
             asked = np.array(es.ask())
-            if not np.array_equal(asked, X[g]):
+            scale = max(1.0, float(np.max(np.abs(X[g])))) if X[g].size else 1.0
+            if asked.shape != X[g].shape or not np.max(np.abs(asked - X[g]), initial=0.0) <= REPLAY_RTOL * scale:
                 import cma
+                off = np.max(np.abs(asked - X[g])) if asked.shape == X[g].shape else f"shape {asked.shape}"
                 raise CheckpointError(f"{path}: replaying generation {g} did not give the recorded candidates "
-                                      f"(written with cma {written_with}, this is cma {cma.__version__}); "
-                                      f"resume it with that version, or start again in another --out")
+                                      f"(off by {off}; written with {written_with}, this is cma {cma.__version__}, "
+                                      f"numpy {np.__version__}); resume it with those versions, or start again in "
+                                      f"another --out")
             np.random.set_state(rng[2 + 2 * g])
             es.tell(list(X[g].copy()), f[g].tolist())
         np.random.set_state(rng[-1])
