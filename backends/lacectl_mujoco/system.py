@@ -37,7 +37,9 @@ from lacectl.sim.lace_geometry import angles_towards, hanging_angles, rpy_matrix
 from lacectl.sim import palette  # noqa: E402
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo  # noqa: E402
 NAMES = ("left", "right")
-WINDOW = 64     # control updates a window runs in MuJoCo before its checks are read (run_updates)
+# control updates a window runs in MuJoCo before its checks are read (run_updates): the checks' numpy calls cost
+# about 0.3 ms a window, so Python took 17 % of a full demonstration's wall time at 64 and 13 % at 256
+WINDOW = 256
 
 
 @dataclass(frozen=True)
@@ -294,6 +296,11 @@ class MuJoCoShoeSystem(ShoeSystem):
         self._integral_src = [8 * NAMES.index(n) + "xyz".index(ax) if kind == "p" else -1
                               for n, kind, ax in integral_joints(self.scene.controller)]
         self._all_lace_dof = np.concatenate(self._lace_dof)
+        # a window's servo targets from its setpoint rows (left x y z w, right x y z w), as apply_setpoints sets them
+        self._ctrl_position, self._setpoint_position = [0, 1, 2, 8, 9, 10], [0, 1, 2, 4, 5, 6]
+        self._ctrl_width, self._setpoint_width = [6, 7, 14, 15], [3, 3, 7, 7]
+        self._ctrl_integral = [16 + i for i, src in enumerate(self._integral_src) if src >= 0]
+        self._integral_from = [src for src in self._integral_src if src >= 0]
         adr = lambda n: int(m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, n)])  # noqa: E731
         pairs = [adr(f"{g}_{lace}") for g in NAMES for lace in NAMES]
         self._sensor_pairs = np.array(pairs)[:, None] + 4 * np.arange(PAIR_CONTACTS)     # (4, PAIR_CONTACTS)
@@ -302,6 +309,7 @@ class MuJoCoShoeSystem(ShoeSystem):
         self._moving_bodies = np.array([m.sensor_objid[i] for i in range(m.nsensor) if m.sensor_adr[i] >= first])
         self._window_rows = (np.empty((WINDOW, m.nsensordata)), np.empty((WINDOW, m.nq)))
         self._bad_acc = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC]     # read at every update of a window
+        self._warnings = [self.data.warning[w] for w in WARNINGS]              # views: read at every window
         self._window_state = np.empty(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_INTEGRATION))
         # geom -> 1 + 2 * part + side: part 0 gripper, 1 lace; 0 for shoe and connector
         owner = np.zeros(m.ngeom, dtype=int)
@@ -325,6 +333,7 @@ class MuJoCoShoeSystem(ShoeSystem):
                                                       self.scene.gripper.right_position)]
         self._grip_R = [rpy_matrix(r) for r in (self.scene.gripper.left_rpy, self.scene.gripper.right_rpy)]
         self._spec = mujoco.mjtState.mjSTATE_INTEGRATION
+        self._start_flat = np.array([v for p in self._start for v in p])
 
     # --- ShoeSystem ----------------------------------------------------------------
     @property
@@ -398,7 +407,7 @@ class MuJoCoShoeSystem(ShoeSystem):
         n = min(WINDOW, run.updates - k)
         mujoco.mj_getState(self.model, d, self._window_state, self._spec)
         start = (self._time, [sp.state() for sp in self.setpoints])
-        rows, settled = self._window(run, k, n)
+        rows, settled = self._window(run, k, n, start)
         S, Q = (a[:rows] for a in self._window_rows)
         first = max(k, 1)                   # the update row 0 is of
         bad = self._first_to_judge(S, run.interval, k)
@@ -409,26 +418,61 @@ class MuJoCoShoeSystem(ShoeSystem):
         self._replay(run, k, first + bad, start)
         return None, first + bad, (n - (first + bad - k)) if warned else 1
 
-    def _window(self, run, k, n) -> tuple[int, bool]:
+    def _window(self, run, k, n, start) -> tuple[int, bool]:
         """Updates k to k + n - 1, each as update() and advance() but for the checks, whose inputs are kept as rows
         (sensors, joint positions); ends early where the run settles (that update's checks kept) or MuJoCo warns of
-        a bad acceleration. Returns the rows kept and whether it settled."""
-        d, (S, Q) = self.data, self._window_rows
-        rows, moving, bad_acc = 0, True, self._bad_acc
-        for u in range(k, k + n):
-            if moving:
-                moving = self._targets(run)
-            elif run.damp:
+        a bad acceleration. Returns the rows kept and whether it settled. The servo targets of the updates while a
+        setpoint moves are computed first, in one pass (_controls): inside the loop only MuJoCo's calls remain."""
+        d, m, (S, Q) = self.data, self.model, self._window_rows
+        C, arrived = self._controls(n)
+        rows, bad_acc, step, dt, moving = 0, self._bad_acc, mujoco.mj_step, self.dt, len(C)
+        ctrl, sensors, qpos = d.ctrl, d.sensordata, d.qpos       # views of MuJoCo's own arrays
+        damp, settle, per, left = run.damp, run.stop_when_settled, run.per_update, run.n_steps - k * run.per_update
+        t = self._time
+        for j in range(n):
+            if j < moving:
+                ctrl[:] = C[j]
+            if damp:
                 self.scale_lace_velocities(run.damping)
-            if u:
-                S[rows], Q[rows] = d.sensordata, d.qpos
+            if j or k:
+                S[rows] = sensors
+                Q[rows] = qpos
                 rows += 1
-                if run.stop_when_settled and not moving and self.settled(run):
+                if settle and j >= arrived and self.settled(run):
+                    self._time = t
                     return rows, True
-            self._step(run, u)
+            steps = per if left >= per else left
+            step(m, d, steps)
+            left -= steps
+            t += steps * dt
             if bad_acc.number:
+                for sp, st in zip(self.setpoints, start[1]):      # as the loop would have left them: j + 1 updates
+                    sp.set_state(st)
+                    for _ in range(j + 1):
+                        sp.update()
                 break                       # never step on from a blown-up state: MuJoCo may not survive it
+        self._time = t
         return rows, False
+
+    def _controls(self, n) -> tuple[np.ndarray, int]:
+        """The next (at most n) updates' setpoints, advanced as update() advances them, until both have arrived;
+        their servo targets as apply_setpoints sets them, one row an update (the update they arrive in included);
+        and the index of that update (n where they are still moving after all n)."""
+        a, b = self.setpoints
+        rows, arrived = [], n
+        for j in range(n):
+            a.update()
+            b.update()
+            rows.append(a.current + b.current)
+            if a.current == a.goal and b.current == b.goal:
+                arrived = j
+                break
+        P = np.array(rows)
+        C = np.zeros((len(rows), self.model.nu))
+        C[:, self._ctrl_position] = P[:, self._setpoint_position] - self._start_flat
+        C[:, self._ctrl_width] = 0.5 * P[:, self._setpoint_width]
+        C[:, self._ctrl_integral] = C[:, self._integral_from]
+        return C, arrived
 
     def _targets(self, run) -> bool:
         """An update's setpoints, servo targets and damping, as update() has them; whether a setpoint still moves."""
@@ -460,7 +504,7 @@ class MuJoCoShoeSystem(ShoeSystem):
             self._step(run, u)
 
     def _warned(self) -> bool:
-        return any(self.data.warning[w].number for w in WARNINGS)
+        return any(w.number for w in self._warnings)
 
     def _first_to_judge(self, S, interval, k) -> int:
         """The first of these updates' sensor rows S whose checks the control flow must make
@@ -476,7 +520,8 @@ class MuJoCoShoeSystem(ShoeSystem):
         x = S[:, self._sensor_x].reshape(rows, -1, 3)
         last = self._last_x[self._moving_bodies][None]
         dx = np.diff(np.concatenate([last, x]), axis=0)
-        worst = np.einsum("kij,kij->ki", dx, dx).max(axis=1)
+        sq = dx * dx
+        worst = (sq[..., 0] + sq[..., 1] + sq[..., 2]).max(axis=1)     # as _runaway sums them
         full = S[:, self._sensor_pairs[:, 0]].max(axis=1) > PAIR_CONTACTS
         bad = ~(worst < (self.scene.sim.max_speed * interval) ** 2) | full
         return int(np.argmax(bad)) if bad.any() else rows
@@ -503,7 +548,8 @@ class MuJoCoShoeSystem(ShoeSystem):
         if self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number:
             return self.divergence()
         dx = x - self._last_x
-        step = np.einsum("ij,ij->i", dx, dx)
+        sq = dx * dx
+        step = sq[:, 0] + sq[:, 1] + sq[:, 2]
         self._last_x = x
         worst = step.max()
         if worst < (self.scene.sim.max_speed * interval) ** 2:
