@@ -10,7 +10,7 @@ Prints the figures and writes benchmarks/results/sim_rate.json,
 contacts_<backend>.csv (every 5th update), contacts.png and rate_vs_contacts.png.
 A run of a subset of the installed backends writes sim_rate_<backends>.json only, leaving the record of all three and
 its figures as they are; --plot-only redraws the figures from sim_rate.json and the contact CSVs.
-Usage: python benchmarks/sim_rate.py [--backend drake mujoco pybullet] [--episodes 5] [--plot-only]
+Usage: python benchmarks/sim_rate.py [--backend drake mujoco pybullet] [--episodes 5] [--plot-only] [--out FILE]
 """
 import argparse
 import json
@@ -31,6 +31,7 @@ ap = argparse.ArgumentParser()
 ap.add_argument("--backend", nargs="+", default=sorted(lacectl.available_backends()))
 ap.add_argument("--episodes", type=int, default=5)
 ap.add_argument("--plot-only", action="store_true", help="redraw the figures from the stored results")
+ap.add_argument("--out", help="write the record here instead, and nothing else (for a run on another engine version)")
 args = ap.parse_args()
 OUT = Path(__file__).parent / "results"
 EVERY = 5       # the contact series is stored (and plotted) every 5th control update
@@ -138,16 +139,17 @@ def plot() -> None:
 def main() -> None:
     results = measure_all()
     B = results["backends"]
-    everything = set(B) == set(lacectl.available_backends())
+    everything = set(B) == set(lacectl.available_backends()) and not args.out
     OUT.mkdir(exist_ok=True)
     name = "sim_rate.json" if everything else f"sim_rate_{'_'.join(sorted(B))}.json"
+    name = Path(args.out) if args.out else OUT / name
     if everything:
         for b, r in B.items():
             np.savetxt(OUT / f"contacts_{b}.csv", r["series"][::EVERY], fmt=["%.3f", "%d"], delimiter=",",
                        header="sim_time_s,contacts", comments="")
-    (OUT / name).write_text(json.dumps(
+    name.write_text(json.dumps(
         {**results, "backends": {b: {k: v for k, v in r.items() if k != "series"} for b, r in B.items()}}, indent=1))
-    print(f"wrote {OUT / name}")
+    print(f"wrote {name}")
     if everything:
         plot()
 
