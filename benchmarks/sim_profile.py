@@ -36,7 +36,7 @@ ROWS = ["engine step", "contact and force reads", "gripper controller", "setpoin
 # per row, the system's methods timed for it (those a backend lacks are skipped)
 METHODS = {"contact and force reads": ["contacts", "gripper_lace_forces", "gripper_lace_contacts", "penetration",
                                        "_take_peaks"],
-           "gripper controller": ["apply_setpoints", "_apply_pid"],
+           "gripper controller": ["apply_setpoints", "_apply_pid", "_controls"],
            "divergence, settle and limit checks": ["divergence_screen", "divergence", "lace_defect", "joint_excess",
                                                    "settled", "gripper_speeds_squared", "_first_to_judge"],
            "observation building": ["observe"]}

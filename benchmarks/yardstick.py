@@ -5,22 +5,31 @@ with lacectl (defined here, not from SceneConfig), in the engine alone, best of 
 real-time factor. A lacectl rate divided by its engine's yardstick, both measured in the same run, compares
 across days where the bare rates do not.
 """
+import math
 import os
 import time
 
 CHAIN = 20      # links of the yardstick chain; its 40 hinges are about half a shoe's lace joints
+MIN_WALL = 0.5  # s of wall time each repeat fills (MuJoCo's scene alone runs in 14 ms; before December 22, one call)
 
 
 def host_load() -> str:
     return " ".join(f"{v:.2f}" for v in os.getloadavg())
 
 
-def _best(run, repeats, sim_seconds):
+def _best(run, repeats, sim_seconds, min_wall=MIN_WALL):
+    """The real-time factor of `run` (sim_seconds of the scene each call), best of `repeats`; each repeat calls it as
+    often as fills `min_wall` seconds (counted once, from a first call), so that one repeat is not a few
+    milliseconds that a timer tick or the processor's clock ramp decides."""
+    t = time.perf_counter()
+    run()
+    calls = max(1, math.ceil(min_wall / max(time.perf_counter() - t, 1e-9)))
     walls = []
     for _ in range(repeats):
         t = time.perf_counter()
-        run()
-        walls.append(time.perf_counter() - t)
+        for _ in range(calls):
+            run()
+        walls.append((time.perf_counter() - t) / calls)
     return sim_seconds / min(walls)
 
 
