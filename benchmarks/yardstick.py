@@ -20,10 +20,17 @@ def host_load() -> str:
 def _best(run, repeats, sim_seconds, min_wall=MIN_WALL):
     """The real-time factor of `run` (sim_seconds of the scene each call), best of `repeats`; each repeat calls it as
     often as fills `min_wall` seconds (counted once, from a first call), so that one repeat is not a few
-    milliseconds that a timer tick or the processor's clock ramp decides."""
-    t = time.perf_counter()
-    run()
-    calls = max(1, math.ceil(min_wall / max(time.perf_counter() - t, 1e-9)))
+    milliseconds that a timer tick or the processor's clock ramp decides. Calls for 2 x min_wall first, untimed: an
+    engine's first second in a process runs slower (Drake's yardstick read 1.36x in its first run in a process and
+    1.75x in its second)."""
+    start = time.perf_counter()
+    while True:
+        t = time.perf_counter()
+        run()
+        once = time.perf_counter() - t
+        if t + once - start >= 2 * min_wall:
+            break
+    calls = max(1, math.ceil(min_wall / max(once, 1e-9)))
     walls = []
     for _ in range(repeats):
         t = time.perf_counter()
