@@ -149,6 +149,9 @@ def test_a_killed_run_keeps_its_journal_and_a_second_run_on_the_same_out_is_refu
     journal = out / f"{STEM}.episodes.jsonl"
     first = _start(*_args(one_move, out, "--keep"))
     _wait_for_episode(journal, first)
+    # stopped, alive and holding its lock, while the second starts: the second takes seconds to start, in which the
+    # first could finish its 3 episodes (it did, on a fast host), and the test would race
+    os.killpg(first.pid, signal.SIGSTOP)
     second = subprocess.run([sys.executable, "-m", "lacectl.cli", *_args(one_move, out, "--keep", "--resume")],
                             capture_output=True, text=True, timeout=300)
     assert second.returncode == 2 and first.poll() is None, second.stderr
