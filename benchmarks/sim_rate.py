@@ -141,15 +141,15 @@ def main() -> None:
     B = results["backends"]
     everything = set(B) == set(lacectl.available_backends()) and not args.out
     OUT.mkdir(exist_ok=True)
-    name = "sim_rate.json" if everything else f"sim_rate_{'_'.join(sorted(B))}.json"
-    name = Path(args.out) if args.out else OUT / name
+    path = Path(args.out) if args.out else OUT / (
+        "sim_rate.json" if everything else f"sim_rate_{'_'.join(sorted(B))}.json")
     if everything:
         for b, r in B.items():
             np.savetxt(OUT / f"contacts_{b}.csv", r["series"][::EVERY], fmt=["%.3f", "%d"], delimiter=",",
                        header="sim_time_s,contacts", comments="")
-    name.write_text(json.dumps(
+    path.write_text(json.dumps(
         {**results, "backends": {b: {k: v for k, v in r.items() if k != "series"} for b, r in B.items()}}, indent=1))
-    print(f"wrote {name}")
+    print(f"wrote {path}")
     if everything:
         plot()
 

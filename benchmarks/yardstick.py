@@ -19,7 +19,7 @@ def host_load() -> str:
 
 def _best(run, repeats, sim_seconds, min_wall=MIN_WALL):
     """The real-time factor of `run` (sim_seconds of the scene each call), best of `repeats`; each repeat calls it as
-    often as fills `min_wall` seconds (counted once, from a first call), so that one repeat is not a few
+    often as fills `min_wall` seconds (counted from the last warm-up call), so that one repeat is not a few
     milliseconds that a timer tick or the processor's clock ramp decides. Calls for 2 x min_wall first, untimed: an
     engine's first second in a process runs slower (Drake's yardstick read 1.36x in its first run in a process and
     1.75x in its second)."""

@@ -148,10 +148,10 @@ def _replay(path, new_es: Callable, seed, X, f, rng, written_with):
             es.stop()                   # as the loop does before every ask (stop_reason)
             np.random.set_state(rng[1 + 2 * g])
             asked = np.array(es.ask())
-            scale = max(1.0, float(np.max(np.abs(X[g])))) if X[g].size else 1.0
-            if asked.shape != X[g].shape or not np.max(np.abs(asked - X[g]), initial=0.0) <= REPLAY_RTOL * scale:
+            same = asked.shape == X[g].shape
+            off = np.max(np.abs(asked - X[g]), initial=0.0) if same else f"shape {asked.shape}"
+            if not (same and off <= REPLAY_RTOL * max(1.0, np.max(np.abs(X[g]), initial=0.0))):
                 import cma
-                off = np.max(np.abs(asked - X[g])) if asked.shape == X[g].shape else f"shape {asked.shape}"
                 raise CheckpointError(f"{path}: replaying generation {g} did not give the recorded candidates "
                                       f"(off by {off}; written with {written_with}, this is cma {cma.__version__}, "
                                       f"numpy {np.__version__}); resume it with those versions, or start again in "
