@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import errno
 import json
 import signal
@@ -34,7 +35,8 @@ from lacectl.search import CMAPolicySearch, SearchConfig, recorded_backend
 from lacectl.sim.backends import agreed_backend, backend_entry, backends_line
 from lacectl.sim.frames import FrameRecorder
 from lacectl.sim.inputs import InitialCondition
-from lacectl.sim.scene import SceneConfig
+from lacectl.sim.arm_drive import JointLog
+from lacectl.sim.scene import ROBOTS, SceneConfig
 from lacectl.task.conditions import resolve_conditions, sample_conditions
 from lacectl.task.cost import DemonstrationCost
 from lacectl.task.knots import FIRST_THROW_LINK
@@ -92,7 +94,12 @@ def _condition(args):
 
 
 def _scene(args):
-    return SceneConfig.from_yaml(args.scene) if args.scene else SceneConfig()
+    """--scene's file (default: the built-in scene), carried by --robot's arms where the command has that option."""
+    scene = SceneConfig.from_yaml(args.scene) if args.scene else SceneConfig()
+    kind = getattr(args, "robot_kind", None)
+    if kind is not None and kind != scene.robot.kind:
+        scene = dataclasses.replace(scene, robot=dataclasses.replace(scene.robot, kind=kind))
+    return scene
 
 
 def _executor(args, backend: str):
@@ -121,6 +128,7 @@ def cmd_demo(args) -> int:
     recorder = None
     if args.render:
         recorder = FrameRecorder(args.render, every=args.frame_every)
+    joints = JointLog(system) if args.export_joints else None
     ends = demo.stage_ends(args.stage)
     policy = demo.policy(args.stage)
 
@@ -129,6 +137,8 @@ def cmd_demo(args) -> int:
             policy.reset(obs, system)
 
         def act(self, obs, t, system):
+            if joints is not None:
+                joints.move = t
             move = policy.act(obs, t, system)
             if t:
                 _print_move_result(obs)
@@ -136,7 +146,9 @@ def cmd_demo(args) -> int:
                   f"left {_fmt(move.array[0])} right {_fmt(move.array[1])}", flush=True)
             return move
 
-    traj = rollout(system, Narrated(), ic, task=Task(ends), callback=recorder,
+    hooks = [h for h in (recorder, joints) if h is not None]
+    callback = None if not hooks else hooks[0] if len(hooks) == 1 else (lambda sys_: [h(sys_) for h in hooks])
+    traj = rollout(system, Narrated(), ic, task=Task(ends), callback=callback,
                    pose_every=REPLAY_POSE_EVERY if args.save else None)
     if traj.moves:
         _print_move_result(traj.observations[-1])
@@ -162,6 +174,8 @@ def cmd_demo(args) -> int:
         recorder.capture(system)
         gif = recorder.write_gif()
         print(f"wrote {len(recorder.paths)} frames and {gif}")
+    if joints is not None:
+        print(joints.write(args.export_joints))
     if args.save:
         saved = traj.save(args.save)
         print(f"wrote {saved} (replay it: lacectl replay {saved} --html replay.html)")
@@ -388,6 +402,8 @@ class _Help(argparse.HelpFormatter):
 
 STAGE_HELP = ", ".join(f"{k} ({v.name})" for k, v in STAGES.items()) + " or all (every stage)"
 SCENE_HELP = "scene YAML file (default: the built-in scene)"
+ROBOT_HELP = ("what carries the grippers: floating (the thesis's floating grippers) or iiwa (two KUKA iiwa 14 arms, "
+              "docs/arms.md; PyBullet and MuJoCo) (default: the scene's, floating)")
 RANDOMIZE_HELP = (f"randomize each episode's physics, shoe and camera within the ranges of a shipped "
                   f"randomization ({', '.join(shipped_randomizations())}) or a YAML file of ranges")
 
@@ -419,6 +435,9 @@ def build_parser() -> argparse.ArgumentParser:
                    + CONDITIONS_HELP)
     d.add_argument("--demonstration", default=None, help="built-in name or YAML file")
     d.add_argument("--scene", default=None, help=SCENE_HELP)
+    d.add_argument("--robot", dest="robot_kind", choices=ROBOTS, default=None, help=ROBOT_HELP)
+    d.add_argument("--export-joints", default=None, metavar="FILE", help="with arms: write each arm's commanded "
+                   "joint positions and rates and the gripper widths at the control rate, as CSV (docs/arms.md)")
     d.add_argument("--render", default=None, metavar="DIR", help="write PNG frames and demo.gif into DIR")
     d.add_argument("--frame-every", type=_positive, default=0.2, help="sim seconds between frames")
     d.add_argument("--save", default=None, metavar="FILE", help="write the episode as a trajectory file "
@@ -461,6 +480,7 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--conditions", default="benchmark", help=CONDITIONS_HELP)
     b.add_argument("--backend", default=None, help=backend_help)
     b.add_argument("--scene", default=None, help=SCENE_HELP)
+    b.add_argument("--robot", dest="robot_kind", choices=ROBOTS, default=None, help=ROBOT_HELP)
     b.add_argument("--out", default="benchmark-results", help="folder for the JSON, CSV and table files")
     b.add_argument("--keep", action="store_true", help="also write each episode's trajectory (.npz, for lacectl "
                    "replay) into OUT/<policy>-stage<S>-<conditions>-trajectories/")

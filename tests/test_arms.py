@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from lacectl.controllers.demonstration import Demonstration
-from lacectl.controllers.diff_ik import TwoArmDiffIK, rotation_error, segment_distances
+from lacectl.sim.diff_ik import TwoArmDiffIK, rotation_error, segment_distances
 from lacectl.errors import ConfigError, FileFormatError
 from lacectl.files import read_xml
 from lacectl.run.feasibility import check_feasibility, setpoint_path, start_configuration
@@ -91,7 +91,7 @@ def _ik_from_start(arm):
     q, _ = start_configuration(arm, scene)
     ik = TwoArmDiffIK(arm, 0.02)
     ik.posture_target = q.copy()
-    from lacectl.run.feasibility import _frames
+    from lacectl.sim.arm_drive import gripper_frames as _frames
     T0 = _frames(scene, np.array([scene.gripper.left_position, scene.gripper.right_position], dtype=float))
     return ik, q, T0
 
@@ -157,7 +157,8 @@ def test_the_cli_checks_a_closed_loop_lift_from_a_mujoco_rollout(tmp_path, capsy
     assert head[:5] == ["time_s", "move", "feasible", "left_q1", "left_q2"] and head[-1] == "right_width_m"
     assert rows.shape[1] == 3 + 2 * 14 + 2 and np.all(rows[:, 2] == 1) and np.all(np.diff(rows[:, 0]) > 0)
     q, qd, dt = rows[:, 3:10], rows[:, 10:17], rows[1, 0] - rows[0, 0]
-    assert np.diff(q, axis=0) == pytest.approx(qd[1:] * dt, abs=1e-6)      # the rates integrate to the positions
+    # the rates integrate to the positions, to the file's six decimals (each value rounded by up to 5e-7)
+    assert np.diff(q, axis=0) == pytest.approx(qd[1:] * dt, abs=2e-6)
     assert main(["feasibility", "--robot", "ur5", "--stage", "1"]) == 2
     assert "robot = 'ur5'" in capsys.readouterr().err
 

@@ -27,8 +27,8 @@ def test_every_numeric_setting_has_a_range_with_both_ends():
             continue
         cls = typing.get_type_hints(SceneConfig)[section.name]
         for f in dataclasses.fields(cls):
-            if typing.get_type_hints(cls)[f.name] is bool:
-                continue
+            if typing.get_type_hints(cls)[f.name] is bool or f.metadata.get("choices"):
+                continue        # a flag, or one of a list of names
             assert f.metadata.get("lo") is not None and f.metadata.get("hi") is not None, f"{section.name}.{f.name}"
 
 

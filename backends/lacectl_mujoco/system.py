@@ -167,14 +167,16 @@ def scene_xml(scene, eng: MuJoCoSettings) -> str:
                 f'forcelimited="true" forcerange="{-limit:.10g} {limit:.10g}"/>')
 
     actuators, pid = "", ""
+    held = scene.robot.kind != "floating"      # an arm carries the gripper: its pose servos are off (gains 0)
     for name in NAMES:
         for ax in "xyz":
-            actuators += servo(f"{name}_p{ax}", c.kp, c.kd, c.force_limit)
+            actuators += servo(f"{name}_p{ax}", 0.0 if held else c.kp, 0.0 if held else c.kd, c.force_limit)
         for ax in "xyz":
-            actuators += servo(f"{name}_r{ax}", c.kp_rot, c.kd_rot, c.torque_limit)
+            actuators += servo(f"{name}_r{ax}", 0.0 if held else c.kp_rot, 0.0 if held else c.kd_rot,
+                               c.torque_limit)
         for k in (0, 1):
             actuators += servo(f"{name}_finger{k}", eng.finger_kp, eng.finger_kd, c.finger_force_limit)
-    for name, kind, ax in integral_joints(c):      # the PID's integral term: ki * the integral of (target - q)
+    for name, kind, ax in integral_joints(scene):      # the PID's integral term: ki * the integral of (target - q)
         ki = c.ki if kind == "p" else c.ki_rot
         pid += f'<instance name="{name}_i{kind}{ax}"><config key="ki" value="{ki:.10g}"/></instance>'
         actuators += (f'<plugin joint="{name}_{kind}{ax}" plugin="mujoco.pid" instance="{name}_i{kind}{ax}" '
@@ -212,8 +214,12 @@ def scene_xml(scene, eng: MuJoCoSettings) -> str:
 </mujoco>"""
 
 
-def integral_joints(controller):
-    """(arm, 'p' or 'r', axis) of each gripper joint with an integral term: the plugin actuators, in ctrl order."""
+def integral_joints(scene):
+    """(arm, 'p' or 'r', axis) of each gripper joint with an integral term: the plugin actuators, in ctrl order
+    (none where arms carry the grippers)."""
+    controller = scene.controller
+    if scene.robot.kind != "floating":
+        return []
     return [(name, kind, ax) for name in NAMES for kind, ki in (("p", controller.ki), ("r", controller.ki_rot))
             if ki for ax in "xyz"]
 
@@ -250,8 +256,73 @@ def _offscreen_renderer(model, width, height):
                            f"try MUJOCO_GL=egl or osmesa") from e
 
 
+# the arms' joint servos (scene.robot.kind: iiwa): MuJoCo position actuators under KUKA's torque limits, stiff as a
+# joint impedance controller run stiff (the iiwa's own goes to 5000 N m/rad), damped near critically for the links'
+# inertia with the rotors' (armature); the arms' weight compensated, as the robot's controller does
+ARM_KP = 3000.0         # N m/rad
+ARM_KV = 100.0          # N m s/rad
+ARM_ARMATURE = 0.1      # kg m^2, each joint's reflected rotor inertia (about the iiwa's)
+ARM_RGBA = "0.95 0.45 0.1 1"
+
+
+def with_arms(xml: str, arms, eng) -> mujoco.MjModel:
+    """The scene's model with two arms (lacectl.sim.arm_drive.ArmDrive's model, its URDF read by MuJoCo's own
+    parser) on their bases, each gripper welded to its arm's last link. The arms collide with the laces, the shoe
+    and each other, not with themselves or their own gripper."""
+    spec = mujoco.MjSpec.from_string(xml)
+    model = arms.arm
+    for side, name in enumerate(NAMES):
+        arm = mujoco.MjSpec.from_file(str(model.urdf))
+        for mesh in arm.meshes:        # the URDF names its meshes relative to itself
+            mesh.file = str(model.urdf.parent / mesh.file)
+        base = model.bases[name]
+        h = 0.5 * base[2, 3]
+        if h > 0:
+            spec.worldbody.add_geom(name=f"{name}_pedestal", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.1, 0.1, h],
+                                    pos=[base[0, 3], base[1, 3], h], rgba=[float(v) for v in palette.CONNECTOR],
+                                    contype=2, conaffinity=0)
+        frame = spec.worldbody.add_frame(pos=base[:3, 3], quat=_quat(base[:3, :3]))
+        root = frame.attach_body(arm.worldbody.first_body(), f"{name}_arm_", "")
+        bodies, b = [], root
+        while b is not None:
+            bodies.append(b)
+            b.gravcomp = 1.0
+            for g in b.geoms:
+                g.contype, g.conaffinity, g.rgba = 1, 3, [float(v) for v in ARM_RGBA.split()]
+            for j in b.joints:
+                j.armature = ARM_ARMATURE       # the URDF's joint damping (0.5 N m s/rad) stays
+                act = spec.add_actuator(name=f"{j.name}_servo", target=j.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+                act.gainprm[0] = ARM_KP
+                act.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+                act.biasprm[:3] = [0.0, -ARM_KP, -ARM_KV]
+                torque = float(model.max_torque[len(bodies) - 2])
+                act.forcelimited, act.forcerange = 1, [-torque, torque]
+            b = b.bodies[0] if len(b.bodies) else None
+        # within an arm no pair collides: MuJoCo's parent filter leaves out the base (fixed to the world) and link 1
+        for i, a in enumerate(bodies):
+            for c in bodies[i + 1 if i == 0 else i + 2:]:
+                spec.add_exclude(bodyname1=a.name, bodyname2=c.name)
+            if i >= len(bodies) - 2:
+                for part in ("gripper", "finger0", "finger1"):
+                    spec.add_exclude(bodyname1=a.name, bodyname2=f"{name}_{part}")
+        # the gripper body (its frame the world's at the start, the fingers turned by its rpy) in the last link's
+        R = rpy_matrix(arms.scene.gripper.left_rpy if side == 0 else arms.scene.gripper.right_rpy)
+        F = model.flange_to_gripper()
+        weld = spec.add_equality(type=mujoco.mjtEq.mjEQ_WELD, objtype=mujoco.mjtObj.mjOBJ_BODY,
+                                 name1=bodies[-1].name, name2=f"{name}_gripper")
+        weld.data[0:3] = [0.0, 0.0, 0.0]     # the anchor, on body2 (MjSpec does not start it at 0)
+        weld.data[3:6] = F[:3, 3]
+        weld.data[6:10] = _quat(F[:3, :3] @ R.T)
+        weld.data[10] = 1.0
+        weld.solref = [2 * eng.timestep, 1.0]
+    return spec.compile()
+
+
 class MuJoCoShoeSystem(ShoeSystem):
-    """ShoeSystem on MuJoCo. `scene.backend['mujoco']` may override MuJoCoSettings' defaults."""
+    """ShoeSystem on MuJoCo. `scene.backend['mujoco']` may override MuJoCoSettings' defaults. With arms
+    (scene.robot.kind: iiwa) each gripper is welded to an arm's last link (with_arms) and the arms' position servos
+    track the differential IK's commands (lacectl.sim.arm_drive), every update in Python."""
+    robots = ("floating", "iiwa")
     # MuJoCo's XML parser nests elements at most 500 deep: <mujoco>, <worldbody>, the lace's bodies one inside the
     # next, and the last body's joints and geom (measured: 496 links parse, 497 do not); beyond the scene's own 128
     max_links_per_lace = 496
@@ -260,7 +331,9 @@ class MuJoCoShoeSystem(ShoeSystem):
     def __init__(self, scene):
         self.engine = engine_settings(scene)
         super().__init__(scene, self.engine.timestep, "scene.backend.mujoco.timestep")
-        self.model = mujoco.MjModel.from_xml_string(scene_xml(scene, self.engine))
+        xml = scene_xml(scene, self.engine)
+        self.model = (mujoco.MjModel.from_xml_string(xml) if self.arms is None
+                      else with_arms(xml, self.arms, self.engine))
         # a bad acceleration leaves the state as it is (reported as divergence), not silently reset
         self.model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
         self.data = mujoco.MjData(self.model)
@@ -294,8 +367,10 @@ class MuJoCoShoeSystem(ShoeSystem):
         # ctrl per arm: px py pz rx ry rz finger0 finger1 (the PD servos), then the integral terms' targets
         # per integral term, the servo ctrl whose target it shares (-1: a rotation, target 0)
         self._integral_src = [8 * NAMES.index(n) + "xyz".index(ax) if kind == "p" else -1
-                              for n, kind, ax in integral_joints(self.scene.controller)]
+                              for n, kind, ax in integral_joints(self.scene)]
         self._all_lace_dof = np.concatenate(self._lace_dof)
+        self._arm_qpos = np.array([jadr(f"{s}_arm_{j.name}") for s in NAMES for j in self.arms.arm.joints]
+                                  if self.arms is not None else [], dtype=int)
         # a window's servo targets from its setpoint rows (left x y z w, right x y z w), as apply_setpoints sets them
         self._ctrl_position, self._setpoint_position = [0, 1, 2, 8, 9, 10], [0, 1, 2, 4, 5, 6]
         self._ctrl_width, self._setpoint_width = [6, 7, 14, 15], [3, 3, 7, 7]
@@ -368,6 +443,9 @@ class MuJoCoShoeSystem(ShoeSystem):
         w = self.scene.gripper.start_width
         for arm in (0, 1):
             self.data.qpos[self._finger_qpos[arm]] = 0.5 * w
+        if self.arms is not None:
+            self.arms.reset()
+            self.data.qpos[self._arm_qpos] = self.arms.start.reshape(-1)
         self.data.act[:] = 0.0          # the integral terms
         self.apply_setpoints()
         mujoco.mj_forward(self.model, self.data)
@@ -381,7 +459,11 @@ class MuJoCoShoeSystem(ShoeSystem):
         (a, b), (sa, sb) = (sp.current for sp in self.setpoints), self._start
         t = [a[0] - sa[0], a[1] - sa[1], a[2] - sa[2], 0.0, 0.0, 0.0, 0.5 * a[3], 0.5 * a[3],
              b[0] - sb[0], b[1] - sb[1], b[2] - sb[2], 0.0, 0.0, 0.0, 0.5 * b[3], 0.5 * b[3]]
-        self.data.ctrl[:] = t + [t[i] if i >= 0 else 0.0 for i in self._integral_src]
+        if self.arms is None:
+            self.data.ctrl[:] = t + [t[i] if i >= 0 else 0.0 for i in self._integral_src]
+            return
+        q, _ = self.arms.command(self.setpoints)
+        self.data.ctrl[:] = t + q.reshape(-1).tolist()
 
     def advance(self, steps):
         mujoco.mj_step(self.model, self.data, nstep=steps)
@@ -624,14 +706,17 @@ class MuJoCoShoeSystem(ShoeSystem):
         body positions at the new qpos, where a run that goes on still holds the last step's.)"""
         data = mujoco.MjData(self.model)
         mujoco.mj_copyData(data, self.model, self.data)
-        return (data, self._time, [sp.state() for sp in self.setpoints])
+        return (data, self._time, [sp.state() for sp in self.setpoints],
+                None if self.arms is None else self.arms.state())
 
     def restore_state(self, state) -> None:
-        data, t, sps = state
+        data, t, sps, arms = state
         mujoco.mj_copyData(self.data, self.model, data)
         self._time = t
         for sp, st in zip(self.setpoints, sps):
             sp.set_state(st)
+        if arms is not None:
+            self.arms.restore(arms)
 
     def render(self, width=640, height=480, camera=None) -> np.ndarray:
         cam = {**DEFAULT_CAMERA, **(camera or {})}

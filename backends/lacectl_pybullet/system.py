@@ -135,10 +135,67 @@ class _Gripper:
         self.pid = SpatialPID(system.scene.controller, system.dt, weight)
 
 
+# the arms' joint servos (scene.robot.kind: iiwa): Bullet's position motor, a velocity constraint each step whose
+# target corrects this fraction of the position error (positionGain) plus the commanded rate, under the joint's
+# torque limit (KUKA's, lacectl/data/robots/iiwa14.yaml)
+ARM_POSITION_GAIN = 0.2
+ARM_VELOCITY_GAIN = 1.0
+PEDESTAL_HALF_WIDTH = 0.1    # m: the square column each arm's base stands on, from the floor
+
+
+class _Arm:
+    """One arm: the robot's URDF, fixed at its base on a pedestal, the gripper welded at its flange."""
+
+    def __init__(self, system, side: int, gripper: _Gripper):
+        c, model = system.client, system.arms.arm
+        base = model.bases[("left", "right")[side]]
+        quat = pb.getQuaternionFromEuler([0.0, 0.0, math.atan2(base[1, 0], base[0, 0])])
+        h = 0.5 * base[2, 3]
+        if h > 0:
+            self.pedestal = c.createMultiBody(
+                0, c.createCollisionShape(pb.GEOM_BOX, halfExtents=[PEDESTAL_HALF_WIDTH] * 2 + [h]),
+                c.createVisualShape(pb.GEOM_BOX, halfExtents=[PEDESTAL_HALF_WIDTH] * 2 + [h],
+                                    rgbaColor=palette.CONNECTOR),
+                basePosition=[base[0, 3], base[1, 3], h])
+        with _silenced(1), _silenced(2):
+            self.body = c.loadURDF(str(model.urdf), basePosition=base[:3, 3].tolist(), baseOrientation=quat,
+                                   useFixedBase=True)
+        self.joints = list(range(model.dof))
+        self.flange = model.dof - 1         # the URDF's last link (joint 7's)
+        self.torques = model.max_torque.tolist()
+        if h > 0:
+            c.setCollisionFilterPair(self.pedestal, self.body, -1, -1, 0)
+        c.setJointMotorControlArray(self.body, self.joints, pb.VELOCITY_CONTROL, forces=[0.0] * model.dof)
+        # the gripper welded at the flange: Bullet's constraint frame is in the link's centre-of-mass frame
+        com_pos, com_orn = c.getDynamicsInfo(self.body, self.flange)[3:5]
+        F = model.flange_to_gripper()
+        inv_pos, inv_orn = pb.invertTransform(com_pos, com_orn)
+        pos, orn = pb.multiplyTransforms(inv_pos, inv_orn, F[:3, 3].tolist(), _quaternion(F[:3, :3]))
+        self.weld = c.createConstraint(self.body, self.flange, gripper.body, -1, pb.JOINT_FIXED, [0, 0, 0],
+                                       parentFramePosition=pos, childFramePosition=[0, 0, 0],
+                                       parentFrameOrientation=orn)
+        c.changeConstraint(self.weld, maxForce=1e5)
+        for link in (-1, 0, 1):
+            for arm_link in (self.flange, self.flange - 1):
+                c.setCollisionFilterPair(self.body, gripper.body, arm_link, link, 0)
+
+
+def _quaternion(R) -> list:
+    """A rotation matrix's quaternion (x, y, z, w), as PyBullet takes it."""
+    w = math.sqrt(max(0.0, 1 + R[0, 0] + R[1, 1] + R[2, 2])) / 2
+    x = math.copysign(math.sqrt(max(0.0, 1 + R[0, 0] - R[1, 1] - R[2, 2])) / 2, R[2, 1] - R[1, 2])
+    y = math.copysign(math.sqrt(max(0.0, 1 - R[0, 0] + R[1, 1] - R[2, 2])) / 2, R[0, 2] - R[2, 0])
+    z = math.copysign(math.sqrt(max(0.0, 1 - R[0, 0] - R[1, 1] + R[2, 2])) / 2, R[1, 0] - R[0, 1])
+    return [x, y, z, w]
+
+
 class PyBulletShoeSystem(ShoeSystem):
-    """ShoeSystem on PyBullet. `scene.backend['pybullet']` may override PyBulletSettings' defaults."""
+    """ShoeSystem on PyBullet. `scene.backend['pybullet']` may override PyBulletSettings' defaults. With arms
+    (scene.robot.kind: iiwa) each gripper is welded to an arm's flange and the arms' joint servos track the
+    differential IK's commands (lacectl.sim.arm_drive)."""
     max_links_per_lace = MAX_LINKS_PER_LACE
     max_links_why = f"PyBullet's multibody holds at most {MAX_LINKS_PER_LACE}"
+    robots = ("floating", "iiwa")
 
     def __init__(self, scene):
         self.engine = backend_settings(scene, "pybullet", PyBulletSettings)
@@ -185,6 +242,7 @@ class PyBulletShoeSystem(ShoeSystem):
         g = s.gripper
         self.grippers = [_Gripper(self, g.left_position, g.left_rpy, palette.GRIPPER["left"]),
                          _Gripper(self, g.right_position, g.right_rpy, palette.GRIPPER["right"])]
+        self.arm_bodies = [] if self.arms is None else [_Arm(self, s, gr) for s, gr in enumerate(self.grippers)]
         n = len(la.link_lengths)
         self._real_links = [-1] + [2 * i - 1 for i in range(1, n)]
         self._lace_joints = list(range(2 * (n - 1)))
@@ -279,13 +337,24 @@ class PyBulletShoeSystem(ShoeSystem):
 
     def place_grippers(self):
         c = self.client
-        for gr in self.grippers:
+        if self.arms is not None:
+            self.arms.reset()
+            poses = self.arms.gripper_poses()
+        for s, gr in enumerate(self.grippers):
             pos, w = gr.start
-            c.resetBasePositionAndOrientation(gr.body, pos, gr.quat)
+            quat = gr.quat
+            if self.arms is not None:       # the arm at its start, the gripper where its flange holds it
+                arm = self.arm_bodies[s]
+                for j, q in zip(arm.joints, self.arms.start[s]):
+                    c.resetJointState(arm.body, j, float(q), 0.0)
+                pos, quat = poses[s, :3, 3].tolist(), _quaternion(poses[s, :3, :3])
+            c.resetBasePositionAndOrientation(gr.body, pos, quat)
             c.resetBaseVelocity(gr.body, [0, 0, 0], [0, 0, 0])
             for j in (0, 1):
                 c.resetJointState(gr.body, j, 0.5 * w, 0.0)
             gr.pid.reset()
+        if self.arms is not None:
+            self._servo_arms(self.arms.start, np.zeros_like(self.arms.start))
 
     def begin_run(self):
         self._has_run = True
@@ -296,11 +365,27 @@ class PyBulletShoeSystem(ShoeSystem):
             half = 0.5 * sp.current[3]
             self.client.setJointMotorControlArray(gr.body, [0, 1], pb.POSITION_CONTROL,
                                                   targetPositions=[half, half], forces=force)
+        if self.arms is not None:
+            self._servo_arms(*self.arms.command(self.setpoints))
+
+    def _servo_arms(self, q, qd):
+        """Each arm's joint servos to commanded joints q (2, n) and rates qd (2, n)."""
+        n = len(q[0])
+        for s, arm in enumerate(self.arm_bodies):
+            self.client.setJointMotorControlArray(
+                arm.body, arm.joints, pb.POSITION_CONTROL, targetPositions=q[s].tolist(),
+                targetVelocities=qd[s].tolist(), forces=arm.torques, positionGains=[ARM_POSITION_GAIN] * n,
+                velocityGains=[ARM_VELOCITY_GAIN] * n)
 
     def advance(self, steps):
         """The PID's forces every physics step. The per-step calls go to pybullet directly:
         BulletClient's per-call attribute lookup was a tenth of the Python time."""
         cid, step_simulation = self.client._client, pb.stepSimulation
+        if self.arms is not None:       # the joint servos are Bullet's own, the gripper PID is not used
+            for _ in range(steps):
+                step_simulation(physicsClientId=cid)
+                self._time += self.dt
+            return
         get_pose, get_velocity = pb.getBasePositionAndOrientation, pb.getBaseVelocity
         apply_force, apply_torque = pb.applyExternalForce, pb.applyExternalTorque
         arms = list(zip(self.grippers, self.setpoints))
@@ -411,10 +496,11 @@ class PyBulletShoeSystem(ShoeSystem):
         gives bitwise the same continuation; the run that simply goes on from here can differ by
         ~1e-4 m, as Bullet's contact cache (solver warm starts) is not part of the saved state."""
         return (self.client, self.client.saveState(), self._time,
-                [(sp.state(), list(gr.pid.integral)) for gr, sp in zip(self.grippers, self.setpoints)])
+                [(sp.state(), list(gr.pid.integral)) for gr, sp in zip(self.grippers, self.setpoints)],
+                None if self.arms is None else self.arms.state())
 
     def restore_state(self, state) -> None:
-        client, sid, t, ctrl = state
+        client, sid, t, ctrl, arms = state
         if client is not self.client:
             raise ValueError("state: saved before the last reset(); a branch point lasts until the next reset")
         self.client.restoreState(sid)
@@ -423,6 +509,10 @@ class PyBulletShoeSystem(ShoeSystem):
         for gr, sp, (sp_state, integral) in zip(self.grippers, self.setpoints, ctrl):
             sp.set_state(sp_state)
             gr.pid.integral = list(integral)
+        if arms is not None:
+            self.arms.restore(arms)
+            # the servos' targets are the motors' settings, not part of Bullet's saved state: commanded again
+            self._servo_arms(self.arms.q, self.arms.ik.qd.reshape(2, -1))
 
     def render(self, width=640, height=480, camera=None) -> np.ndarray:
         cam = {**DEFAULT_CAMERA, **(camera or {})}

@@ -12,24 +12,20 @@ Closed-loop moves depend on the laces, so they come from a rollout (`Trajectory.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
-from pathlib import Path
 
 import numpy as np
 
-from lacectl.controllers.diff_ik import Obstacle, TwoArmDiffIK, rotation_error
+from lacectl.sim.diff_ik import TwoArmDiffIK
 from lacectl.errors import ConfigError
 from lacectl.controllers.policies import OpenLoopPolicy
 from lacectl.run.rollout import rollout
 from lacectl.sim.arm import ArmModel
+from lacectl.sim.arm_drive import gripper_frames, shoe_obstacle, solve_ik, why_lost, write_joint_csv
 from lacectl.sim.backends import make_system
 from lacectl.sim.gripper_control import SetpointGenerator, set_move_goals
 from lacectl.sim.inputs import ARMS, InitialCondition, Move
-from lacectl.sim.lace_geometry import rpy_matrix
 from lacectl.task.task import Task
 from lacectl.text import md_cell
-
-REACH_SLACK = 0.005     # m: a setpoint this far past the arm's straightened reach is 'reach', not a limit
-
 
 @dataclass
 class MoveFeasibility:
@@ -122,32 +118,6 @@ def setpoint_path(scene, moves):
     return np.array(path), np.array(index)
 
 
-def _frames(scene, points):
-    """4x4 gripper targets at these setpoints, the scene's orientation kept."""
-    rots = [rpy_matrix(scene.gripper.left_rpy), rpy_matrix(scene.gripper.right_rpy)]
-    T = np.tile(np.eye(4), (2, 1, 1))
-    for s in range(2):
-        T[s, :3, :3] = rots[s]
-        T[s, :3, 3] = points[s, :3]
-    return T
-
-
-def shoe_obstacle(scene) -> Obstacle:
-    c, L = np.array(scene.shoe.center, dtype=float), scene.shoe.length
-    return Obstacle(c - [L / 2, 0, 0], c + [L / 2, 0, 0], scene.shoe.radius)
-
-
-def _solve_ik(arm, base, T, q, iterations=100):
-    """Damped least-squares (Levenberg-Marquardt) IK of frame T from q; the joints and the remaining errors."""
-    for _ in range(iterations):
-        G, J, _, _ = arm.jacobian(q, base)
-        e = np.concatenate([T[:3, 3] - G[:3, 3], rotation_error(G[:3, :3], T[:3, :3])])
-        if np.abs(e).max() < 1e-10:
-            break
-        q = q + J.T @ np.linalg.solve(J @ J.T + 1e-6 * np.eye(6), e)
-    return q, np.linalg.norm(e[:3]), np.linalg.norm(e[3:])
-
-
 def start_configuration(arm, scene, path=None, every: int = 100):
     """IK of the grippers' start poses, the arm's redundancy and wrist branch chosen to last: every solution from a
     grid of seeds round the home posture that lies within the joint limits (less the margin) is followed by
@@ -155,16 +125,16 @@ def start_configuration(arm, scene, path=None, every: int = 100):
     keeps the most margin to the limits the whole way is taken. Joint positions (2, n) and the start's position
     and rotation errors per arm (2, 2)."""
     starts = np.array([scene.gripper.left_position, scene.gripper.right_position], dtype=float)
-    T = _frames(scene, starts)
+    T = gripper_frames(scene, starts)
     lo, hi = arm.lower + arm.limit_margin, arm.upper - arm.limit_margin
     q, err = np.tile(arm.home, (2, 1)), np.full((2, 2), np.inf)
     seeds = [arm.home + np.radians([a, b, 0, c, d, e, f]) for a in (-45, 0, 45) for b in (-40, 0, 40)
              for c in (-40, 0, 40) for d in (-90, 90) for e in (-60, 60) for f in (-90, 90)]
-    later = [] if path is None else [_frames(scene, p) for p in path[::every]]
+    later = [] if path is None else [gripper_frames(scene, p) for p in path[::every]]
     for s, side in enumerate(ARMS):
         found = []
         for seed in seeds:
-            sol, pe, re = _solve_ik(arm, arm.bases[side], T[s], seed.copy(), 30)
+            sol, pe, re = solve_ik(arm, arm.bases[side], T[s], seed.copy(), 30)
             sol = (sol + np.pi) % (2 * np.pi) - np.pi
             if pe < 1e-8 and re < 1e-8 and np.all(sol >= lo) and np.all(sol <= hi) and \
                     not any(np.abs(sol - f).max() < 1e-3 for f in found):
@@ -173,7 +143,7 @@ def start_configuration(arm, scene, path=None, every: int = 100):
         for sol in found:
             worst, qk = np.minimum(sol - lo, hi - sol).min(), sol
             for F in later:
-                qk, pe, _ = _solve_ik(arm, arm.bases[side], F[s], qk.copy(), 20)
+                qk, pe, _ = solve_ik(arm, arm.bases[side], F[s], qk.copy(), 20)
                 worst = min(worst, np.minimum(qk - lo, hi - qk).min() if pe < 1e-4 else -np.inf)
                 if worst <= best:
                     break
@@ -181,7 +151,7 @@ def start_configuration(arm, scene, path=None, every: int = 100):
                 best, q[s] = worst, sol
                 err[s] = 0.0, 0.0
         if not found:
-            q[s], pe, re = _solve_ik(arm, arm.bases[side], T[s], arm.home.copy())
+            q[s], pe, re = solve_ik(arm, arm.bases[side], T[s], arm.home.copy())
             err[s] = pe, re
     return q, err
 
@@ -205,11 +175,8 @@ def check_feasibility(scene, moves, robot: str = "iiwa14", policy: str = "", pos
                  "rotation_error": err[:, 1].tolist(), "limit_margin_deg": np.degrees(margin).round(2).tolist()}
     path, index = path[stride - 1::stride], index[stride - 1::stride]
     names = [getattr(m, "name", "") for m in moves]
-    frames = [_frames(scene, p) for p in path]
+    frames = [gripper_frames(scene, p) for p in path]
     joints, rates = [], []
-    shoulder = [arm.frames(arm.home, arm.bases[s])[0][1] for s in ARMS]
-    reach = sum(np.linalg.norm(arm.joints[i].origin[:3, 3]) for i in range(2, arm.dof)) + arm.flange_offset + \
-        arm.gripper_offset
     for t in range(len(moves)):
         steps = np.flatnonzero(index == t)
         worst = {"pe": np.zeros(2), "re": np.zeros(2), "margin": np.full(2, np.inf), "speed": np.zeros(2),
@@ -232,8 +199,7 @@ def check_feasibility(scene, moves, robot: str = "iiwa14", policy: str = "", pos
             lost = (r.position_error > position_tolerance) | (r.rotation_error > rotation_tolerance)
             if lost.any() and not why:
                 s = int(np.argmax(lost))
-                far = np.linalg.norm(frames[k][s, :3, 3] - shoulder[s]) > reach + REACH_SLACK
-                cause = "reach" if far else (r.binding or "singularity")
+                cause = why_lost(arm, frames[k][s], r, s)
                 why = (f"{ARMS[s]} arm: {cause} at {k * dt:.2f} s (error {r.position_error[s] * 1e3:.1f} mm, "
                        f"{r.rotation_error[s]:.3f} rad)")
         rep.moves.append(MoveFeasibility(
@@ -247,20 +213,8 @@ def check_feasibility(scene, moves, robot: str = "iiwa14", policy: str = "", pos
 
 
 def write_joint_trajectory(report: FeasibilityReport, path) -> None:
-    """The arms' joint trajectory as CSV, a row per IK step: time [s] (at the step's end), move, whether the
-    checker found that move executable, then per arm (left, right) its joint positions q1..qn [rad] and rates
-    qd1..qn [rad/s], then each gripper's commanded width [m]. Replay only a trajectory feasible throughout."""
-    n = report.joints.shape[2]
-    head = ["time_s", "move", "feasible"]
-    for arm in ARMS:
-        head += [f"{arm}_q{i}" for i in range(1, n + 1)] + [f"{arm}_qd{i}" for i in range(1, n + 1)]
-    head += [f"{arm}_width_m" for arm in ARMS]
+    """The checker's joint trajectory as CSV (write_joint_csv), a row per IK step. Replay only a trajectory feasible
+    throughout."""
     ok = {m.move: m.feasible for m in report.moves}
-    lines = [",".join(head)]
-    for k, t in enumerate(report.times):
-        move = int(report.move_index[k])
-        cells = [f"{t:.4f}", str(move), str(int(ok[move]))]
-        for s in range(2):
-            cells += [f"{x:.6f}" for x in report.joints[k, s]] + [f"{x:.6f}" for x in report.rates[k, s]]
-        lines.append(",".join(cells + [f"{w:.5f}" for w in report.widths[k]]))
-    Path(path).write_text("\n".join(lines) + "\n")
+    write_joint_csv(path, report.times, report.move_index, [ok[int(m)] for m in report.move_index], report.joints,
+                    report.rates, report.widths)

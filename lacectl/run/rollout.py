@@ -124,6 +124,9 @@ class EpisodeLoop:
         if res.diverged:
             self.fail(f"move {t}: simulation diverged: {res.reason}")
             return obs, res
+        if res.arm_error is not None:
+            self.fail(f"move {t}: the arms cannot follow it: {res.arm_error}")
+            return obs, res
         for stage in self.task.ending_after(t + 1):
             settle = self.task.settle(stage)
             if settle > 0:      # the grippers hold still first; the episode's last observation is after it

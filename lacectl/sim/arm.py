@@ -42,6 +42,11 @@ class Joint:
     lower: float
     upper: float
 
+    @property
+    def about_z(self) -> bool:
+        """The axis is the joint frame's z, either way (a rotation the kinematics writes out by columns)."""
+        return abs(self.axis[0]) < 1e-15 and abs(self.axis[1]) < 1e-15
+
 
 def _chain(urdf: Path, tip: str) -> list[Joint]:
     """The revolute joints from the URDF's root to link `tip`, in order."""
@@ -94,6 +99,8 @@ class ArmModel:
     capsules: list                  # (from joint index, to joint index or 'flange', radius)
     bases: dict
     home: np.ndarray
+    start: np.ndarray               # (2, n) rad: the seeds of the arms' start IK in a simulation, left then right
+    urdf: Path                      # the model file the kinematics came from, for an engine to load
 
     @property
     def dof(self) -> int:
@@ -139,34 +146,54 @@ class ArmModel:
             bases[side] = T
         caps = [(int(c["from"]), n if c["to"] == "flange" else int(c["to"]), float(c["radius"]))
                 for c in d["capsules"]]
+        starts = d.get("start_deg") or {}
+        start = np.array([np.asarray(starts.get(side, d["home_deg"]), dtype=float) for side in ("left", "right")])
+        if start.shape != (2, n):
+            raise ConfigError(f"{path}: start_deg must give {n} joints for each of left and right")
         return cls(path.stem, joints, float(m["flange_offset"]), gripper_depth / 2, vec("max_joint_speed_deg",
                    math.pi / 180), float(d["max_joint_acceleration"]), math.radians(d["joint_limit_margin_deg"]),
-                   vec("max_joint_torque"), caps, bases, vec("home_deg", math.pi / 180))
+                   vec("max_joint_torque"), caps, bases, vec("home_deg", math.pi / 180), np.radians(start), urdf)
+
+    def flange_to_gripper(self) -> np.ndarray:
+        """4x4: the gripper body's frame in the frame of the URDF's last link (its joint 7 frame)."""
+        T = np.eye(4)
+        T[:3, :3] = FLANGE_TO_GRIPPER
+        T[2, 3] = self.flange_offset + self.gripper_offset
+        return T
 
     def frames(self, q, base: np.ndarray):
         """World frames along the chain at q: `origins` (n + 1, 3), joint i's origin for i < n and the flange
         last; `axes` (n, 3), each joint's axis in the world; and the gripper body's 4x4 frame."""
-        T = base.copy()
-        origins, axes = [], []
-        for j, qi in zip(self.joints, q):
-            T = T @ j.origin
-            origins.append(T[:3, 3].copy())
-            axes.append(T[:3, :3] @ j.axis)
-            R = np.eye(4)
-            R[:3, :3] = _axis_rotation(j.axis, qi)
-            T = T @ R
-        flange = T[:3, 3] + T[:3, 2] * self.flange_offset
-        origins.append(flange)
+        R, p = base[:3, :3], base[:3, 3]
+        origins, axes = np.empty((self.dof + 1, 3)), np.empty((self.dof, 3))
+        for i, (j, qi) in enumerate(zip(self.joints, q)):
+            p = p + R @ j.origin[:3, 3]
+            R = R @ j.origin[:3, :3]
+            origins[i] = p
+            if j.about_z:       # R Rz(q) by columns: the iiwa's joints all turn about their frame's z
+                c, s_ = math.cos(qi), math.sin(qi)
+                axes[i] = R[:, 2] if j.axis[2] > 0 else -R[:, 2]
+                s_ = s_ if j.axis[2] > 0 else -s_
+                R = np.column_stack([R[:, 0] * c + R[:, 1] * s_, R[:, 1] * c - R[:, 0] * s_, R[:, 2]])
+            else:
+                axes[i] = R @ j.axis
+                R = R @ _axis_rotation(j.axis, qi)
+        flange = p + R[:, 2] * self.flange_offset
+        origins[-1] = flange
         G = np.eye(4)
-        G[:3, :3] = T[:3, :3] @ FLANGE_TO_GRIPPER
-        G[:3, 3] = flange + T[:3, 2] * self.gripper_offset
-        return np.array(origins), np.array(axes), G
+        G[:3, :3] = R @ FLANGE_TO_GRIPPER
+        G[:3, 3] = flange + R[:, 2] * self.gripper_offset
+        return origins, axes, G
 
     @staticmethod
     def point_jacobian(origins, axes, point, upto: int) -> np.ndarray:
         """3 x n: how `point`, rigidly on the link after joint `upto - 1`, moves with each joint's rate."""
         J = np.zeros((3, len(axes)))
-        J[:, :upto] = np.cross(axes[:upto], point - origins[:upto]).T
+        a, r = axes[:upto], point - origins[:upto]
+        # the cross product a x r written out: np.cross costs five times as much on a handful of rows
+        J[0, :upto] = a[:, 1] * r[:, 2] - a[:, 2] * r[:, 1]
+        J[1, :upto] = a[:, 2] * r[:, 0] - a[:, 0] * r[:, 2]
+        J[2, :upto] = a[:, 0] * r[:, 1] - a[:, 1] * r[:, 0]
         return J
 
     def jacobian(self, q, base):

@@ -95,3 +95,16 @@ def make_system(name: str = DEFAULT_BACKEND, scene: SceneConfig | None = None):
         raise TypeError(f"scene = {scene!r}: expected a SceneConfig")
     validate(scene)        # again: fields may have been set since it was made
     return entry.load()(scene)
+
+
+def registered_with_robot(kind: str) -> list[str]:
+    """The installed backends whose engine can carry the grippers as `kind` (scene.robot.kind), for an error
+    message: each is imported to ask it."""
+    found = []
+    for name, ep in sorted(available_backends().items()):
+        try:
+            if kind in getattr(ep.load(), "robots", ("floating",)):
+                found.append(name)
+        except ImportError:
+            continue
+    return found

@@ -164,9 +164,28 @@ class SimConfig:
                                    "lace is broken")
 
 
+ROBOTS = ("floating", "iiwa")
+
+
+@dataclass
+class RobotConfig:
+    """What carries the grippers. 'floating': each gripper a free body driven by its spatial-force PID (the thesis's
+    simulator, the default). 'iiwa': two KUKA LBR iiwa 14 arms (lacectl/data/robots/iiwa14.yaml, docs/arms.md), each
+    gripper fixed at a flange; the setpoints are tracked by differential IK (one OSQP QP per control update,
+    lacectl.sim.arm_drive) and the engine's joint servos. A gripper the arms cannot keep within the tolerances of its
+    setpoint ends the move, its MoveResult naming the arm and why (joint limit, reach, collision, speed)."""
+    kind: str = choice("floating", ROBOTS)
+    position_tolerance: float = number(0.005, 0, REACH, lo_open=True, doc="m: a gripper's IK further from its setpoint "
+                                       "has lost it")
+    rotation_tolerance: float = number(0.05, 0, math.pi, lo_open=True, doc="rad")
+    ik_period: float = number(0.02, 0, 0.1, lo_open=True, doc="s between the IK's steps, a whole number of control "
+                              "updates (50 Hz, as a streamed arm trajectory); the servos' targets run straight between")
+
+
 @dataclass
 class SceneConfig:
-    """Everything that defines a shoe scene. `backend` holds per-engine extras."""
+    """Everything that defines a shoe scene. `backend` holds per-engine extras. `robot` may be given as its kind
+    alone (`robot: iiwa`); a floating scene's YAML leaves it out, as it was before arms existed."""
     shoe: ShoeConfig = field(default_factory=ShoeConfig)
     lace: LaceConfig = field(default_factory=LaceConfig)
     connector: ConnectorConfig = field(default_factory=ConnectorConfig)
@@ -174,6 +193,7 @@ class SceneConfig:
     controller: ControllerConfig = field(default_factory=ControllerConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     backend: dict = field(default_factory=dict)
+    robot: RobotConfig = field(default_factory=RobotConfig)
 
     def __post_init__(self):
         validate(self)
@@ -187,6 +207,8 @@ class SceneConfig:
         out = {}
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
+            if f.name == "robot" and v == RobotConfig():
+                continue        # so every floating scene's YAML, and each fingerprint made of it, stays as it was
             out[f.name] = ({g.name: conv(getattr(v, g.name)) for g in dataclasses.fields(v)}
                            if dataclasses.is_dataclass(v) else dict(v))
         return out
@@ -207,6 +229,8 @@ class SceneConfig:
                     raise ConfigError(f"scene.backend: expected a mapping, got {value!r}")
                 kwargs[key] = value
                 continue
+            if key == "robot" and isinstance(value, str):
+                value = {"kind": value}
             kwargs[key] = read_fields(sub, value, f"scene.{key}")
         return cls(**kwargs)
 

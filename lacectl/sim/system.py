@@ -23,7 +23,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from lacectl.errors import ConfigError
+from lacectl.errors import ConfigError, MoveError
+from lacectl.sim.arm_drive import ArmDrive
+from lacectl.sim.backends import registered_with_robot
 from lacectl.sim.gripper_control import SetpointGenerator, set_move_goals, steps_per_update
 from lacectl.sim.inputs import InitialCondition, Move
 from lacectl.sim.lace_geometry import LaceGeometry, joint_angles
@@ -73,6 +75,7 @@ class MoveResult:
     wall_time: float = 0.0
     max_grip_force: float = 0.0     # N: the largest gripper-lace normal force at any control update
     max_joint_excess: float = 0.0   # rad: how far the furthest lace joint went past its limit (0 within it)
+    arm_error: MoveError | None = None  # with arms: the move's setpoints could not be followed (which arm, why)
 
 
 @dataclass(frozen=True)
@@ -131,12 +134,13 @@ class Run:
         """Physics steps after update `k`: a whole update's, the last one what is left of the duration."""
         return min(self.per_update, self.n_steps - k * self.per_update)
 
-    def end(self, divergence: str, settled: bool) -> MoveResult:
-        """The MoveResult: diverged where `divergence` names a reason, else settled or at the time limit."""
+    def end(self, divergence: str, settled: bool, lost: str = "") -> MoveResult:
+        """The MoveResult: diverged where `divergence` names a reason, else ended where `lost` says why the arms lost
+        a gripper, else settled or at the time limit."""
         res = self.res
         res.diverged = bool(divergence)
-        res.settled = settled and not res.diverged
-        res.reason = divergence or ("settled" if settled else "time limit: grippers still moving")
+        res.settled = settled and not res.diverged and not lost
+        res.reason = divergence or lost or ("settled" if settled else "time limit: grippers still moving")
         res.duration = self.system.sim_time() - self.t0
         return res
 
@@ -154,6 +158,8 @@ class ShoeSystem(abc.ABC):
     # such limit), and why: checked before anything is built
     max_links_per_lace: int | None = None
     max_links_why: str = ""
+    # what may carry the grippers in this engine (scene.robot.kind): checked before anything is built
+    robots: tuple = ("floating",)
 
     def __init__(self, scene: SceneConfig, timestep: float, timestep_setting: str):
         """`timestep`: the backend's physics step in s, from its setting `timestep_setting` (named in errors, e.g.
@@ -164,6 +170,10 @@ class ShoeSystem(abc.ABC):
         n, limit = len(scene.lace.link_lengths), self.max_links_per_lace
         if limit is not None and n > limit:
             raise ConfigError(f"scene.lace.link_lengths: {n} links per lace; {self.max_links_why}")
+        if scene.robot.kind not in self.robots:
+            raise ConfigError(f"scene.robot.kind = {scene.robot.kind!r}: not in this engine ({type(self).__name__} "
+                              f"carries the grippers as {', '.join(self.robots)}); engines with it: "
+                              f"{', '.join(registered_with_robot(scene.robot.kind)) or 'none'}")
         self.scene = scene
         self.dt = float(timestep)
         self._timestep_setting = timestep_setting
@@ -177,6 +187,9 @@ class ShoeSystem(abc.ABC):
         self.setpoints: list[SetpointGenerator] = []     # one per gripper, left then right
         self._time = 0.0
         self._rest = None       # per lace, its links' directions at rest (found once, on the first reset)
+        self.arms = None        # with arms (scene.robot.kind), their drive: lacectl.sim.arm_drive.ArmDrive
+        if scene.robot.kind != "floating":
+            self.arms = ArmDrive(scene, self.steps_per_update * self.dt)
 
     def _check_steps(self, what: str, seconds: float) -> None:
         steps = seconds / self.dt
@@ -247,6 +260,8 @@ class ShoeSystem(abc.ABC):
         set_move_goals(self.setpoints, move, self.scene.gripper.max_width)
         res = self._run(self.scene.controller.move_time_limit, stop_when_settled=True, callback=callback)
         res.wall_time = time.perf_counter() - wall
+        if self.arms is not None and self.arms.lost:
+            res.arm_error = MoveError(f"move {move.name!r}: {self.arms.lost}")
         return res
 
     def _run(self, duration: float, stop_when_settled: bool, callback=None, damp: bool = False) -> MoveResult:
@@ -254,10 +269,15 @@ class ShoeSystem(abc.ABC):
         engine, watch for divergence, stop once settled (if asked), step the physics. The largest
         gripper-lace force and joint excess are sampled at every update; `damp`: the laces damped at each
         (scale_lace_velocities by rest_damping()), as the rest is found. Without a callback a backend may run
-        whole windows of updates itself (run_updates); what it cannot vouch for runs here, update by update."""
+        whole windows of updates itself (run_updates); what it cannot vouch for runs here, update by update. With
+        arms, every update runs here (the IK is a QP an update), and a run ends once the arms have lost a gripper."""
         run = Run(self, duration, stop_when_settled, damp)
         self.begin_run()
+        if self.arms is not None and self.arms.lost:
+            return run.end(self.divergence(), settled=False, lost=self.arms.lost)
         k, by_hand = 0, 0           # by_hand: updates to run here before the backend's window is tried again
+        if self.arms is not None:
+            by_hand = run.updates
         while k < run.updates:
             if callback is None and by_hand == 0:
                 done, k, by_hand = self.run_updates(run, k)
@@ -277,6 +297,8 @@ class ShoeSystem(abc.ABC):
         for sp in self.setpoints:
             sp.update()
         self.apply_setpoints()
+        if self.arms is not None and self.arms.lost:
+            return run.end(self.divergence(), settled=False, lost=self.arms.lost)
         if run.damp:
             self.scale_lace_velocities(run.damping)
         if callback is not None:

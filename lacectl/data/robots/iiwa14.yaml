@@ -34,3 +34,10 @@ bases:
   right: {position: [-0.45, 0.2, 0.275], yaw_deg: 0}
 # the configuration the differential IK's posture term pulls towards and the start pose's IK starts from
 home_deg: [0, 30, 0, -90, 0, -30, 0]
+# Where the arms start in a simulation with arms (scene.robot.kind: iiwa), as seeds: each arm's IK of its gripper's
+# start pose is solved from these, so that every scene takes the same branch of the arm's redundancy and wrist. They
+# are lacectl.run.feasibility.start_configuration's choice for the default scene along the shipped open-loop lift
+# (every IK solution from a grid of seeds, the one with the most joint margin along the whole lift), to 0.001 deg.
+start_deg:
+  left: [-111.536, -80.014, 124.486, -97.906, -27.756, 75.43, 39.63]
+  right: [-106.808, -88.252, 115.266, -97.895, -16.894, 71.694, -149.918]
