@@ -138,7 +138,7 @@ class _Gripper:
 # the arms' joint servos (scene.robot.kind: iiwa): Bullet's position motor, a velocity constraint each step whose
 # target corrects this fraction of the position error (positionGain) plus the commanded rate, under the joint's
 # torque limit (KUKA's, lacectl/data/robots/iiwa14.yaml)
-ARM_POSITION_GAIN = 0.2
+ARM_POSITION_GAIN = 0.05
 ARM_VELOCITY_GAIN = 1.0
 PEDESTAL_HALF_WIDTH = 0.1    # m: the square column each arm's base stands on, from the floor
 
