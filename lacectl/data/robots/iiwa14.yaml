@@ -36,8 +36,10 @@ bases:
 home_deg: [0, 30, 0, -90, 0, -30, 0]
 # Where the arms start in a simulation with arms (scene.robot.kind: iiwa), as seeds: each arm's IK of its gripper's
 # start pose is solved from these, so that every scene takes the same branch of the arm's redundancy and wrist. They
-# are lacectl.run.feasibility.start_configuration's choice for the default scene along the shipped open-loop lift
-# (every IK solution from a grid of seeds, the one with the most joint margin along the whole lift), to 0.001 deg.
+# are lacectl.run.feasibility.start_configuration's choice for the default scene along the whole shipped open-loop
+# demonstration (every IK solution from a grid of seeds, the one with the most joint margin along all 15 moves), to
+# 0.001 deg. Chosen along the lift alone, the right wrist (joint 7) runs into its limit in the next move, the lift to
+# 1.05 m (measured: every closed-loop full tie on MuJoCo stopped there).
 start_deg:
-  left: [-111.536, -80.014, 124.486, -97.906, -27.756, 75.43, 39.63]
-  right: [-106.808, -88.252, 115.266, -97.895, -16.894, 71.694, -149.918]
+  left: [70.184, 82.641, -58.657, -97.906, -24.245, 73.989, 36.569]
+  right: [29.856, 59.704, -0.963, -97.895, 114.818, -107.694, 69.174]
