@@ -2,13 +2,14 @@
 MuJoCo, their setpoints tracked by the differential IK (the real OSQP) and the engine's joint servos; a move they
 cannot follow ends as a MoveError naming the arm; the commanded joints come out as CSV."""
 import csv
+import re
 
 import numpy as np
 import pytest
 
 from lacectl.cli import main
 from lacectl.errors import ConfigError, MoveError
-from lacectl.run.rollout import rollout
+from lacectl.run.rollout import rollout, run_demonstration
 from lacectl.sim.backends import make_system
 from lacectl.sim.inputs import Move
 from lacectl.sim.scene import SceneConfig
@@ -77,11 +78,12 @@ def test_a_move_the_arms_cannot_follow_ends_the_episode_with_a_move_error_naming
             def reset(self, obs, system):
                 pass
 
-            def act(self, obs, t, system):
-                return Move(np.array([[0.0, 0.25, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]]), "into the other arm")
-        traj = rollout(system, Policy(), task=Task({1: 1}))
-        assert traj.failures == [traj.failures[0]] and "move 0: the arms cannot follow it: move 'into the other " \
-            "arm': left arm: collision" in traj.failures[0]
+            def act(self, obs, t, system):       # up, clear of the laces, then the grippers towards each other
+                return (Move(np.array([[0.0, 0.0, 0.3, 0.0], [0.0, 0.0, 0.3, 0.0]]), "up") if t == 0 else
+                        Move(np.array([[0.0, 0.25, 0.0, 0.0], [0.0, -0.25, 0.0, 0.0]]), "into each other"))
+        traj = rollout(system, Policy(), task=Task({1: 2}))
+        assert len(traj.failures) == 1 and re.fullmatch(r"move 1: the arms cannot follow it: move 'into each other': "
+                                                        r"(left|right) arm: collision \(gripper .*", traj.failures[0])
 
 
 @pytest.mark.slow
@@ -120,3 +122,13 @@ def test_demo_exports_the_arms_commanded_joints_at_the_control_rate(tmp_path, ca
     assert np.abs(np.diff(q, axis=0)).max() < np.radians(85) * 0.005
     assert main(["demo", "--backend", "mujoco", "--stage", "1", "--export-joints", str(out)]) == 2
     assert "lacectl: error: --export-joints: the scene has no arms" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_a_gripper_pressing_a_lace_past_the_robots_force_limit_stops_the_move():
+    with make_system("mujoco", arm_scene(max_contact_force=2.0)) as system:
+        traj = run_demonstration(system, "mujoco-closed-loop", stage=1)
+    assert not traj.success[1] and traj.max_grip_force[-1] > 2.0
+    assert re.fullmatch(r"move \d: the arms cannot follow it: move '[a-z ]+': (left|right) arm: contact force \d+ N "
+                        r"on the (left|right) lace, past robot.max_contact_force 2 N \(where a robot's collision "
+                        r"detection stops it\)", traj.failures[0]), traj.failures[0]

@@ -145,6 +145,13 @@ class ArmDrive:
                          f"{report.position_error[s] * 1e3:.1f} mm, {report.rotation_error[s]:.3f} rad off its "
                          f"setpoint)")
 
+    def pressed(self, forces) -> str:
+        """Why the move stops where a gripper presses a lace too hard: `forces` (2, 2) N, [gripper, lace]."""
+        g, lace = np.unravel_index(int(np.argmax(forces)), forces.shape)
+        return (f"{ARMS[g]} arm: contact force {forces[g, lace]:.0f} N on the {ARMS[lace]} lace, past "
+                f"robot.max_contact_force {self.scene.robot.max_contact_force:g} N (where a robot's collision "
+                f"detection stops it)")
+
     def state(self):
         """What restore() takes back: the commanded joints, the IK step's, its rates and phase, the last setpoints,
         whether a gripper is lost."""

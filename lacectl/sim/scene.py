@@ -173,13 +173,17 @@ class RobotConfig:
     simulator, the default). 'iiwa': two KUKA LBR iiwa 14 arms (lacectl/data/robots/iiwa14.yaml, docs/arms.md), each
     gripper fixed at a flange; the setpoints are tracked by differential IK (one OSQP QP per control update,
     lacectl.sim.arm_drive) and the engine's joint servos. A gripper the arms cannot keep within the tolerances of its
-    setpoint ends the move, its MoveResult naming the arm and why (joint limit, reach, collision, speed)."""
+    setpoint ends the move, its MoveResult naming the arm and why (joint limit, reach, collision, speed), and so does
+    a gripper pressing a lace harder than `max_contact_force`."""
     kind: str = choice("floating", ROBOTS)
     position_tolerance: float = number(0.005, 0, REACH, lo_open=True, doc="m: a gripper's IK further from its setpoint "
                                        "has lost it")
     rotation_tolerance: float = number(0.05, 0, math.pi, lo_open=True, doc="rad")
     ik_period: float = number(0.02, 0, 0.1, lo_open=True, doc="s between the IK's steps, a whole number of control "
                               "updates (50 Hz, as a streamed arm trajectory); the servos' targets run straight between")
+    max_contact_force: float = number(100.0, 0, MAX_FORCE, lo_open=True, doc="N: a gripper pressing a lace harder "
+                                      "stops the move, as an arm's collision detection (KUKA's external-torque "
+                                      "monitoring) would; the bound lacectl holds its best runs to")
 
 
 @dataclass

@@ -310,7 +310,11 @@ class ShoeSystem(abc.ABC):
         reason = self.divergence_screen(run.interval)
         if reason:
             return run.end(reason, settled=False)
-        res.max_grip_force = max(res.max_grip_force, float(self.gripper_lace_forces().max()))
+        forces = self.gripper_lace_forces()
+        res.max_grip_force = max(res.max_grip_force, float(forces.max()))
+        if self.arms is not None and forces.max() > self.scene.robot.max_contact_force:
+            self.arms.lost = self.arms.pressed(forces)
+            return run.end(self.divergence(), settled=False, lost=self.arms.lost)
         res.max_joint_excess = max(res.max_joint_excess, self.joint_excess())
         if run.stop_when_settled and self.settled(run):
             return run.end(self.divergence(), settled=True)
