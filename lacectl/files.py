@@ -19,12 +19,24 @@ import re
 import xml.etree.ElementTree as ET
 import zipfile
 from contextlib import contextmanager
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
 import yaml
 
 from lacectl.errors import FileFormatError
+
+def shipped(kind: str, name: str = "", suffix: str = ".yaml") -> Path:
+    """A data file shipped in the package, lacectl/data/<kind>/<name><suffix> (name empty: the folder)."""
+    folder = Path(str(resources.files("lacectl") / "data" / kind))
+    return folder / f"{name}{suffix}" if name else folder
+
+
+def shipped_names(kind: str, suffix: str = ".yaml") -> list[str]:
+    """The names of the files shipped in lacectl/data/<kind>/."""
+    return sorted(p.name[:-len(suffix)] for p in shipped(kind).iterdir() if p.name.endswith(suffix))
+
 
 MAX_TEXT_BYTES = 64 * 2 ** 20      # a YAML or JSON file people write by hand (or we write) is far smaller
 MAX_YAML_VALUES = 10 ** 6          # values a YAML document may expand to through its aliases

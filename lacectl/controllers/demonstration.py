@@ -8,13 +8,12 @@ the data, never of the code. `kind` says how a move reads: `open-loop`
 from __future__ import annotations
 
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
 from lacectl.errors import ConfigError, FileFormatError, LacectlError
-from lacectl.files import read_yaml, yaml_text
+from lacectl.files import read_yaml, shipped, shipped_names, yaml_text
 from lacectl.controllers.policies import ClosedLoopPolicy, OpenLoopPolicy, ParametricPolicy
 from lacectl.sim.backends import agreed_backend
 from lacectl.task.task import STAGES, Task
@@ -33,12 +32,11 @@ def _check_length(n: int, what: str) -> None:
 
 
 def _named(name: str) -> Path:
-    return Path(str(resources.files("lacectl") / "data" / "demonstrations" / f"{name}.yaml"))
+    return shipped("demonstrations", name)
 
 
 def builtin_demonstrations() -> list[str]:
-    folder = _named("x").parent
-    return sorted(p.stem for p in folder.glob("*.yaml"))
+    return shipped_names("demonstrations")
 
 
 def _is_number(x) -> bool:

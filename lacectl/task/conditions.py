@@ -9,13 +9,12 @@ ship as data files in lacectl/data/conditions/.
 """
 from __future__ import annotations
 
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
 from lacectl.errors import ConfigError, FileFormatError
-from lacectl.files import read_yaml, require_keys, yaml_text
+from lacectl.files import read_yaml, require_keys, shipped, yaml_text
 from lacectl.sim.inputs import InitialCondition
 
 TRANSLATION_RANGE = 0.02
@@ -40,7 +39,7 @@ def sample_conditions(n: int, seed: int, label: str = "sample") -> list[InitialC
 
 
 def _set_path(name: str) -> Path:
-    return Path(str(resources.files("lacectl") / "data" / "conditions" / f"{name}.yaml"))
+    return shipped("conditions", name)
 
 
 def load_condition_set(name_or_path: str) -> list[InitialCondition]:

@@ -7,13 +7,12 @@ successful demonstration runs from sampled initial conditions.
 from __future__ import annotations
 
 import json
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
 from lacectl.errors import ConfigError, FileFormatError
-from lacectl.files import npz_json, read_npz
+from lacectl.files import npz_json, read_npz, shipped
 from lacectl.sim.scene import SceneConfig
 from lacectl.task.success import FIRST_THROW_LINK, FIRST_THROW_REACH, MID, check_first_throw, shoe_top
 
@@ -89,7 +88,7 @@ class DemonstrationCost:
     @classmethod
     def shipped(cls, backend: str, stage) -> "DemonstrationCost | None":
         """The cost shipped for a backend and stage (lacectl/data/costs/), or None if there is none."""
-        path = Path(str(resources.files("lacectl") / "data" / "costs" / f"{backend}-stage{stage}.npz"))
+        path = shipped("costs", f"{backend}-stage{stage}", ".npz")
         return cls.load(path) if path.is_file() else None
 
     @classmethod

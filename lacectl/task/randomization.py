@@ -18,13 +18,12 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
 from lacectl.errors import ConfigError, FileFormatError
-from lacectl.files import read_yaml
+from lacectl.files import read_yaml, shipped, shipped_names
 from lacectl.sim.scene import SceneConfig, number, read_fields
 
 _SCALE = {"lo": 0.0, "hi": 0.9, "doc": "relative: a factor drawn in [1 - r, 1 + r]"}
@@ -173,9 +172,8 @@ def variations(randomization: Randomization | None, seed: int, n: int, stream: i
 def _shipped_path(name) -> Path | None:
     if not isinstance(name, str) or name not in shipped_randomizations():
         return None
-    return Path(str(resources.files("lacectl") / "data" / "randomization" / f"{name}.yaml"))
+    return shipped("randomization", name)
 
 
 def shipped_randomizations() -> list[str]:
-    folder = resources.files("lacectl") / "data" / "randomization"
-    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
+    return shipped_names("randomization")
