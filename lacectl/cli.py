@@ -95,7 +95,7 @@ def _condition(args):
 
 def _scene(args):
     """--scene's file (default: the built-in scene), carried by --robot's arms where the command has that option."""
-    scene = SceneConfig.from_yaml(args.scene) if args.scene else SceneConfig()
+    scene = SceneConfig.load(args.scene) if args.scene else SceneConfig()
     kind = getattr(args, "robot_kind", None)
     if kind is not None and kind != scene.robot.kind:
         scene = dataclasses.replace(scene, robot=dataclasses.replace(scene.robot, kind=kind))
@@ -401,7 +401,8 @@ class _Help(argparse.HelpFormatter):
 
 
 STAGE_HELP = ", ".join(f"{k} ({v.name})" for k, v in STAGES.items()) + " or all (every stage)"
-SCENE_HELP = "scene YAML file (default: the built-in scene)"
+SCENE_HELP = ("a shipped scene (pinch: fingers that squeeze with 10 N, for pinch grasps) or a scene YAML file "
+              "(default: the built-in scene)")
 ROBOT_HELP = ("what carries the grippers: floating (the thesis's floating grippers) or iiwa (two KUKA iiwa 14 arms, "
               "docs/arms.md; PyBullet and MuJoCo) (default: the scene's, floating)")
 RANDOMIZE_HELP = (f"randomize each episode's physics, shoe and camera within the ranges of a shipped "

@@ -23,7 +23,7 @@ def test_a_task_says_where_each_stage_ends_and_refuses_nonsense():
     t = Task({1: 4, 2: 12})
     assert t.moves == 12 and t.ending_after(4) == [1] and t.ending_after(12) == [2] and t.ending_after(5) == []
     assert Task(moves=3).stage_ends == {} and Task({1: 2}, moves=5).moves == 5
-    for bad, match in (({3: 4}, "stage 3"), ({1: 0}, "after 0 moves"), ({1: 2.5}, "after 2.5")):
+    for bad, match in (({9: 4}, "stage 9"), ({1: 0}, "after 0 moves"), ({1: 2.5}, "after 2.5")):
         with pytest.raises(ConfigError, match=match):
             Task(bad)
     with pytest.raises(ConfigError, match="moves = 2"):

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from lacectl.errors import ConfigError
-from lacectl.files import read_yaml, yaml_text
+from lacectl.files import read_yaml, shipped, shipped_names, yaml_text
 from lacectl.sim.lace_geometry import LaceGeometry
 
 
@@ -239,9 +239,22 @@ class SceneConfig:
         return cls(**kwargs)
 
     @classmethod
+    def load(cls, name_or_path: str | Path) -> "SceneConfig":
+        """A shipped scene by name (lacectl/data/scenes/<name>.yaml: 'pinch') or a scene file."""
+        if isinstance(name_or_path, str) and name_or_path in shipped_names("scenes"):
+            return cls.from_yaml(shipped("scenes", name_or_path))
+        path = Path(name_or_path)
+        if not path.suffix and not path.exists():      # a name, not a file
+            raise ConfigError(f"scene {str(name_or_path)!r}: no such shipped scene or file; shipped: "
+                              f"{shipped_names('scenes')}")
+        return cls.from_yaml(path)
+
+    @classmethod
     def from_yaml(cls, path: str | Path) -> "SceneConfig":
-        """A scene file (lacectl.files.read_yaml: plain YAML only); an empty file is the defaults."""
+        """A scene file (lacectl.files.read_yaml: plain YAML only); an empty file is the defaults. A top-level
+        `about` says what the scene is for and is not part of it."""
         data = read_yaml(path, "scene", allow_empty=True)
+        data.pop("about", None)
         try:
             return cls.from_dict(data)
         except ConfigError as e:

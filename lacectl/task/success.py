@@ -10,6 +10,10 @@ apart ~0, crossed once 0.42-0.51, wrapped once 0.86-0.98, twice 1.76-1.94), and
 they cross within FIRST_THROW_REACH of the shoe top; the stage is judged after
 the grippers have held still for STAGES[2].settle seconds (lacectl.task.task).
 
+Stage 3, the bow's loops (issue 27): each lace leaves the knot core (the ball of BOW_CORE_RADIUS round where
+the laces cross) and comes back into it in a loop at least LOOP_LINKS of its links long, and its own gripper
+pinches that loop (lacectl.task.grasp: held between the fingers, not hooked).
+
 The old check (laces_wrap, tie_success: net signed crossings of at least one
 full twist in one of three axis projections) is kept as a diagnostic only: it
 sees a wrap from a lucky side, not a knot.
@@ -21,12 +25,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from lacectl.sim.lace_geometry import N_KEYPOINTS
-from lacectl.task.knots import FIRST_THROW_LINK, check_first_throw, knot_invariants, lace_halves
+from lacectl.sim.inputs import ARMS
+from lacectl.task.grasp import holds
+from lacectl.task.knots import FIRST_THROW_LINK, check_first_throw, find_loops, knot_invariants, lace_halves
 
 MID = N_KEYPOINTS // 2  # keypoint 27 is the middle of the connector
 FIRST_THROW_REACH = 0.15  # m from the shoe top's centre: a throw tight against the shoe, not a wrap in the air
 SOUND_FORCE = 100.0       # N: a run that presses a lace harder with a gripper is not physically sound (issue 26)
 SOUND_EXCESS = 0.05       # rad: nor one with a lace joint further past its limit
+BOW_CORE_RADIUS = 0.08    # m round the laces' crossing: the knot core the bow's loops leave and come back to
+LOOP_LINKS = 4            # a loop is at least this many (median) links long out of the core
 
 
 def stage1_success(obs, gripper_lace_contacts: np.ndarray, shoe_top: float) -> tuple[bool, str]:
@@ -126,6 +134,37 @@ def first_throw(system, obs) -> tuple[bool, str]:
     if not r.ok:
         return False, (f"the throw is not at the shoe: the laces cross {r.distance:.2f} m from its top "
                        f"(at most {FIRST_THROW_REACH})")
+    return True, ""
+
+
+def _distance_to_polyline(points: np.ndarray, p: np.ndarray) -> float:
+    a, b = points[:-1], points[1:]
+    ab = b - a
+    t = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-12), 0, 1)
+    return float(np.min(np.linalg.norm(a + t[:, None] * ab - p, axis=1)))
+
+
+def loops_formed(system, obs) -> tuple[bool, str]:
+    """Stage 3's check: a loop of each lace out of the knot core, pinched by that lace's gripper (module
+    docstring)."""
+    r = check_first_throw(obs.keypoints, shoe_top(system.scene), FIRST_THROW_REACH, shoe_index=MID)
+    if r.crossing_point is None:
+        return False, "no knot core: the laces never come close to each other"
+    loops = find_loops(obs.keypoints, r.crossing_point, BOW_CORE_RADIUS, shoe_index=MID)[:2]
+    shortest = LOOP_LINKS * float(np.median(system.scene.lace.link_lengths))
+    held = holds(system)
+    for k, (name, found) in enumerate(zip(ARMS, loops)):
+        long = [lp for lp in found if lp.length >= shortest]
+        if not long:
+            return False, (f"no {name} loop of {shortest:.2f} m out of the knot core ({len(found)} shorter: "
+                           f"{', '.join(f'{lp.length:.2f} m' for lp in found) or 'none'})")
+        pinched = [obs.gripper_positions[k] + obs.gripper_rotations[k] @ np.array([h.x, h.y, 0.0])
+                   for h in held[k] if h.lace == name]
+        near = system.scene.lace.radius + 0.02
+        if not any(_distance_to_polyline(obs.keypoints[lp.start - 1:lp.end + 2], p) < near
+                   for lp in long for p in pinched):
+            where = "it pinches the lace elsewhere" if pinched else "it pinches nothing"
+            return False, f"the {name} gripper does not pinch the {name} loop ({where})"
     return True, ""
 
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from lacectl.errors import ConfigError
 from lacectl.task.cost import DIVERGED_COST, DemonstrationCost
-from lacectl.task.success import first_throw, laces_lifted
+from lacectl.task.success import first_throw, laces_lifted, loops_formed
 
 
 @dataclass(frozen=True)
@@ -31,7 +31,8 @@ class StageSpec:
 
 
 STAGES = {1: StageSpec("lift both laces", laces_lifted),
-          2: StageSpec("first throw", first_throw, settle=1.0)}
+          2: StageSpec("first throw", first_throw, settle=1.0),
+          3: StageSpec("loops formed", loops_formed, settle=0.5)}
 
 
 class Task:
