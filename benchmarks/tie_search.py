@@ -14,9 +14,10 @@ the closed-loop demonstration as the start, a failed tie adding --penalty to the
 Each search's final mean (mean.yaml) and the demonstration itself are judged on the held-out set: full ties,
 lifts, worst force and joint excess, wall time. Resumable: each search checkpoints in its folder, each judged
 result is kept; rerun to continue. Writes benchmarks/results/tie_search_<backend>/ (per search its folder,
-<name>-heldout.json, table.md, summary.json); from another --policy than closed-loop, tie_search_<backend>_<policy>/.
-Usage: python benchmarks/tie_search.py [--backend mujoco] [--generations 10] [--popsize 10] [--samples 4]
-       [--penalty 1] [--workers 2] [--only stage2-cost ...]
+<name>-heldout.json, table.md, summary.json); from another --policy than closed-loop, tie_search_<backend>_<policy>/;
+in another --scene (a shipped scene's name or a file), with _scene-<its name> added.
+Usage: python benchmarks/tie_search.py [--backend mujoco] [--policy closed-loop] [--scene pinch] [--generations 10]
+       [--popsize 10] [--samples 4] [--penalty 1] [--workers 2] [--only stage2-cost ...]
 """
 import argparse
 import json
@@ -27,6 +28,7 @@ from pathlib import Path
 from lacectl.run.evaluation import Results, evaluate
 from lacectl.run.executors import ProcessExecutor
 from lacectl.search import CHECKPOINT, CMAPolicySearch, SearchConfig
+from lacectl.sim.scene import SceneConfig
 
 SEARCHES = {"stage2-cost": dict(stage=2, only_stage=True, cost="default"),
             "stage2-throw": dict(stage=2, only_stage=True, cost="throw"),
@@ -49,15 +51,20 @@ def main():
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--conditions", default="heldout")
     ap.add_argument("--only", nargs="+", choices=sorted(SEARCHES), default=list(SEARCHES))
+    ap.add_argument("--scene", default=None, help="a shipped scene (pinch) or a scene file (default: the built-in "
+                    "scene); the results go to their own folder")
     args = ap.parse_args()
-    out = Path(__file__).parent / "results" / (f"tie_search_{args.backend}" if args.policy == "closed-loop"
-                                               else f"tie_search_{args.backend}_{args.policy}")
+    name = f"tie_search_{args.backend}" + ("" if args.policy == "closed-loop" else f"_{args.policy}")
+    if args.scene:
+        name += f"_scene-{Path(args.scene).stem}"
+    out = Path(__file__).parent / "results" / name
     out.mkdir(parents=True, exist_ok=True)
     summary_path = out / "summary.json"
     summary = json.loads(summary_path.read_text()) if summary_path.exists() else {"runs": {}}
     summary["budget"] = {k: getattr(args, k) for k in ("backend", "policy", "generations", "popsize", "samples",
-                                                       "sigma0", "penalty", "conditions")}
-    with ProcessExecutor(workers=args.workers, backend=args.backend) as pool:
+                                                       "sigma0", "penalty", "conditions", "scene")}
+    scene = SceneConfig.load(args.scene) if args.scene else None
+    with ProcessExecutor(workers=args.workers, backend=args.backend, scene=scene) as pool:
         summary["runs"]["demonstration"] = judge(out, "demonstration", args.policy, pool, args.conditions)
         for name in args.only:
             folder = out / name
@@ -108,7 +115,8 @@ def judge(out, name, policy, pool, conditions):
 
 def render(summary):
     b = summary["budget"]
-    lines = [f"CMA-ES past the lift on {b['backend']}, from the {b['policy']} demonstration; each search "
+    scene = f" in the {b['scene']} scene" if b.get("scene") else ""
+    lines = [f"CMA-ES past the lift on {b['backend']}{scene}, from the {b['policy']} demonstration; each search "
              f"{b['generations']} generations x {b['popsize']} candidates x {b['samples']} fresh conditions, sigma0 "
              f"{b['sigma0']}, penalty {b['penalty']} per failed tie, seed 0. Judged: the search's final mean, on the "
              f"{b['conditions']} set (100 conditions no search saw). stage2-margin-sound differs as its docstring "
