@@ -21,7 +21,7 @@ from lacectl.search_log import Generation
 CHECKPOINT = "checkpoint.npz"
 OLD_CHECKPOINT = "checkpoint.pkl"       # lacectl before the plain-data checkpoint: a pickle, never loaded
 FORMAT = "lacectl-cma-checkpoint-2"
-REPLAY_RTOL = 1e-12     # of the candidates' scale: rounding, not another search
+REPLAY_RTOL = 1e-6      # of the search's step (sigma times the widest coordinate's std): rounding, not another search
 CHECKPOINT_KEYS = ("meta", "X", "f", "best_x", "rng_key", "rng_pos", "rng_has_gauss", "rng_gauss")
 STOP_KEYS = {"generations", "max_evaluations", "max_wall_time"}     # a resumed run may extend these, nothing else
 WHAT = "search checkpoint"
@@ -138,9 +138,11 @@ def _same_search(path, mine: dict, theirs) -> None:
 def _replay(path, new_es: Callable, seed, X, f, rng, written_with):
     """pycma's state after the recorded generations: a fresh ES from `seed`, asked and told again as the loop
     did, each ask checked against the recorded candidates; numpy's random state is set to the recorded one
-    before each step and to the last one after. Another numpy or BLAS build rounds pycma's eigendecomposition
-    differently (4e-16 between numpy builds, measured): an ask within REPLAY_RTOL of the recorded candidates is
-    the same ask, and the recorded ones, which were evaluated, are told; a larger difference is another search."""
+    before each step and to the last one after. Another numpy or BLAS build, or OpenBLAS on another CPU, rounds
+    pycma's eigendecomposition differently (measured: 4e-16 between numpy builds; 1e-11 after six generations
+    on a restarted machine, same wheels): an ask within REPLAY_RTOL of the search's step from the recorded
+    candidates is the same ask, and the recorded ones, which were evaluated, are told; another search's differ
+    by about a step."""
     try:
         np.random.set_state(rng[0])
         es = new_es(seed)
@@ -150,11 +152,13 @@ def _replay(path, new_es: Callable, seed, X, f, rng, written_with):
             asked = np.array(es.ask())
             same = asked.shape == X[g].shape
             off = np.max(np.abs(asked - X[g]), initial=0.0) if same else f"shape {asked.shape}"
-            if not (same and off <= REPLAY_RTOL * max(1.0, np.max(np.abs(X[g]), initial=0.0))):
+            step = es.sigma * np.sqrt(np.max(es.dC))
+            if not (same and off <= REPLAY_RTOL * step):
                 import cma
                 raise CheckpointError(f"{path}: replaying generation {g} did not give the recorded candidates "
-                                      f"(off by {off}; written with {written_with}, this is cma {cma.__version__}, "
-                                      f"numpy {np.__version__}); resume it with those versions, or start again in "
+                                      f"(off by {off}, {REPLAY_RTOL:g} of the step {step:.3g} allowed; written "
+                                      f"with {written_with}, this is cma {cma.__version__}, numpy "
+                                      f"{np.__version__}); resume it with those versions, or start again in "
                                       f"another --out")
             np.random.set_state(rng[2 + 2 * g])
             es.tell(list(X[g].copy()), f[g].tolist())

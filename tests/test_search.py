@@ -77,8 +77,8 @@ def test_the_plain_data_checkpoint_rebuilds_pycma_bit_for_bit(tmp_path, elitist)
 def test_a_checkpoint_written_before_the_split_resumes_to_the_same_end(tmp_path):
     """tests/data/search-checkpoint-2.npz: 3 generations of _search(), written by lacectl before the checkpoint
     had a module of its own (format lacectl-cma-checkpoint-2) with another numpy build, whose rounding differs by
-    about 4e-16; resumed, it ends where the uninterrupted run ends, to that rounding. Candidates moved by 1e-9 are
-    another search's and refused."""
+    about 4e-16; resumed, it ends where the uninterrupted run ends, to that rounding. Candidates moved by 1e-5 of
+    the search's step (sigma 0.2) are another search's and refused."""
     import shutil
     from pathlib import Path
     shutil.copy(Path(__file__).parent / "data" / "search-checkpoint-2.npz", tmp_path / "checkpoint.npz")
@@ -89,7 +89,7 @@ def test_a_checkpoint_written_before_the_split_resumes_to_the_same_end(tmp_path)
     np.testing.assert_allclose(resumed.best_x, whole.best_x, rtol=1e-9, atol=1e-12)
     with np.load(Path(__file__).parent / "data" / "search-checkpoint-2.npz") as a:
         arrays = dict(a)
-    arrays["X"][1] += 1e-9
+    arrays["X"][1] += 2e-6
     (tmp_path / "moved").mkdir()
     np.savez(tmp_path / "moved" / "checkpoint.npz", **arrays)
     with pytest.raises(CheckpointError, match=r"replaying generation 1 did not give the recorded candidates \(off by"):
