@@ -42,11 +42,6 @@ class Joint:
     lower: float
     upper: float
 
-    @property
-    def about_z(self) -> bool:
-        """The axis is the joint frame's z, either way (a rotation the kinematics writes out by columns)."""
-        return abs(self.axis[0]) < 1e-15 and abs(self.axis[1]) < 1e-15
-
 
 def _chain(urdf: Path, tip: str) -> list[Joint]:
     """The revolute joints from the URDF's root to link `tip`, in order."""
@@ -74,14 +69,6 @@ def _chain(urdf: Path, tip: str) -> list[Joint]:
     if not chain:
         raise ConfigError(f"{urdf}: no joint leads to link {tip!r}")
     return chain[::-1]
-
-
-def _axis_rotation(axis, q) -> np.ndarray:
-    x, y, z = axis
-    c, s, C = math.cos(q), math.sin(q), 1 - math.cos(q)
-    return np.array([[c + x * x * C, x * y * C - z * s, x * z * C + y * s],
-                     [y * x * C + z * s, c + y * y * C, y * z * C - x * s],
-                     [z * x * C - y * s, z * y * C + x * s, c + z * z * C]])
 
 
 @dataclass
@@ -164,36 +151,56 @@ class ArmModel:
     def frames(self, q, base: np.ndarray):
         """World frames along the chain at q: `origins` (n + 1, 3), joint i's origin for i < n and the flange
         last; `axes` (n, 3), each joint's axis in the world; and the gripper body's 4x4 frame."""
-        R, p = base[:3, :3], base[:3, 3]
-        origins, axes = np.empty((self.dof + 1, 3)), np.empty((self.dof, 3))
-        for i, (j, qi) in enumerate(zip(self.joints, q)):
-            p = p + R @ j.origin[:3, 3]
-            R = R @ j.origin[:3, :3]
-            origins[i] = p
-            if j.about_z:       # R Rz(q) by columns: the iiwa's joints all turn about their frame's z
-                c, s_ = math.cos(qi), math.sin(qi)
-                axes[i] = R[:, 2] if j.axis[2] > 0 else -R[:, 2]
-                s_ = s_ if j.axis[2] > 0 else -s_
-                R = np.column_stack([R[:, 0] * c + R[:, 1] * s_, R[:, 1] * c - R[:, 0] * s_, R[:, 2]])
-            else:
-                axes[i] = R @ j.axis
-                R = R @ _axis_rotation(j.axis, qi)
-        flange = p + R[:, 2] * self.flange_offset
-        origins[-1] = flange
-        G = np.eye(4)
-        G[:3, :3] = R @ FLANGE_TO_GRIPPER
-        G[:3, 3] = flange + R[:, 2] * self.gripper_offset
+        origins, axes, G = self.chains(np.asarray(q, dtype=float)[None], base[None])
+        return origins[0], axes[0], G[0]
+
+    def chains(self, Q, bases):
+        """frames() for b arms at once: joints Q (b, n) on base frames (b, 4, 4) -> origins (b, n + 1, 3), axes
+        (b, n, 3), gripper frames (b, 4, 4). Each joint's rotation is Rodrigues' formula over the whole batch,
+        so the loop along the chain is two small matrix products a joint."""
+        b, n = Q.shape
+        c, s_ = np.cos(Q)[..., None, None], np.sin(Q)[..., None, None]
+        rot = np.eye(3) + s_ * self._skew + (1 - c) * self._skew2          # (b, n, 3, 3)
+        R, p = bases[:, :3, :3], bases[:, :3, 3]
+        origins, axes = np.empty((b, n + 1, 3)), np.empty((b, n, 3))
+        for i in range(n):
+            p = p + R @ self._offsets[i]
+            R = R @ self._turns[i]
+            origins[:, i] = p
+            axes[:, i] = R @ self._axes[i]
+            R = R @ rot[:, i]
+        origins[:, n] = p + R[:, :, 2] * self.flange_offset
+        G = np.zeros((b, 4, 4))
+        G[:, :3, :3] = R @ FLANGE_TO_GRIPPER
+        G[:, :3, 3] = origins[:, n] + R[:, :, 2] * self.gripper_offset
+        G[:, 3, 3] = 1.0
         return origins, axes, G
+
+    def __post_init__(self):
+        self._offsets = np.array([j.origin[:3, 3] for j in self.joints])
+        self._turns = np.array([j.origin[:3, :3] for j in self.joints])
+        self._axes = np.array([j.axis for j in self.joints])
+        self._skew = np.array([[[0, -z, y], [z, 0, -x], [-y, x, 0]] for x, y, z in self._axes])
+        self._skew2 = self._skew @ self._skew
+        self._cap_ends = np.array([[a, b_] for a, b_, _ in self.capsules], dtype=int).reshape(-1, 2)
+        self._cap_radii = np.array([r for _, _, r in self.capsules], dtype=float)
 
     @staticmethod
     def point_jacobian(origins, axes, point, upto: int) -> np.ndarray:
         """3 x n: how `point`, rigidly on the link after joint `upto - 1`, moves with each joint's rate."""
-        J = np.zeros((3, len(axes)))
-        a, r = axes[:upto], point - origins[:upto]
-        # the cross product a x r written out: np.cross costs five times as much on a handful of rows
-        J[0, :upto] = a[:, 1] * r[:, 2] - a[:, 2] * r[:, 1]
-        J[1, :upto] = a[:, 2] * r[:, 0] - a[:, 0] * r[:, 2]
-        J[2, :upto] = a[:, 0] * r[:, 1] - a[:, 1] * r[:, 0]
+        return ArmModel.point_jacobians(origins[None], axes[None], np.asarray(point)[None], np.array([upto]))[0]
+
+    @staticmethod
+    def point_jacobians(origins, axes, points, upto) -> np.ndarray:
+        """point_jacobian for m points at once: origins (m, >= n, 3), axes (m, n, 3), points (m, 3), upto (m,)
+        -> (m, 3, n); joint j's column is axis_j x (point - origin_j) where j < upto, else 0."""
+        n = axes.shape[1]
+        r = (points[:, None, :] - origins[:, :n]).transpose(0, 2, 1)     # (m, 3, n)
+        a = np.broadcast_to(axes.transpose(0, 2, 1), r.shape)
+        # the cross product a x r written out: np.cross costs several times as much on a handful of rows
+        J = np.stack([a[:, 1] * r[:, 2] - a[:, 2] * r[:, 1], a[:, 2] * r[:, 0] - a[:, 0] * r[:, 2],
+                      a[:, 0] * r[:, 1] - a[:, 1] * r[:, 0]], axis=1)
+        J *= (np.arange(n)[None, :] < np.asarray(upto)[:, None])[:, None, :]
         return J
 
     def jacobian(self, q, base):
@@ -203,6 +210,5 @@ class ArmModel:
         return G, J, origins, axes
 
     def segments(self, origins):
-        """The link capsules at these origins: (k, 2, 3) end points and (k,) radii."""
-        return (np.array([[origins[a], origins[b]] for a, b, _ in self.capsules]),
-                np.array([r for _, _, r in self.capsules]))
+        """The link capsules at these origins (..., n + 1, 3): (..., k, 2, 3) end points and (k,) radii."""
+        return origins[..., self._cap_ends, :], self._cap_radii

@@ -40,14 +40,22 @@ def segment_distances(P0, P1, Q0, Q1):
 
 def rotation_error(R, R_ref) -> np.ndarray:
     """Rotation vector (world frame) taking R to R_ref."""
-    E = R_ref @ R.T
-    c = np.clip((np.trace(E) - 1) / 2, -1.0, 1.0)
-    w = np.array([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]])
+    return rotation_errors(R[None], R_ref[None])[0]
+
+
+def rotation_errors(R, R_ref) -> np.ndarray:
+    """rotation_error over a batch: (b, 3, 3) each -> (b, 3)."""
+    E = R_ref @ R.transpose(0, 2, 1)
+    c = np.clip((np.trace(E, axis1=1, axis2=2) - 1) / 2, -1.0, 1.0)
+    w = np.stack([E[:, 2, 1] - E[:, 1, 2], E[:, 0, 2] - E[:, 2, 0], E[:, 1, 0] - E[:, 0, 1]], axis=1)
     angle = np.arccos(c)
     s = np.sin(angle)
-    if s < 1e-9:
-        return 0.5 * w if angle < 1.0 else np.pi * np.sqrt(np.clip((np.diag(E) + 1) / 2, 0, 1))
-    return w * angle / (2 * s)
+    tiny = s < 1e-9
+    out = w * (angle / (2 * np.where(tiny, 1.0, s)))[:, None]
+    if tiny.any():          # no turn (the axis from w's first order) or a half turn (the axis from E's diagonal)
+        half = np.pi * np.sqrt(np.clip((np.diagonal(E, axis1=1, axis2=2) + 1) / 2, 0, 1))
+        out[tiny] = np.where((angle < 1.0)[tiny, None], 0.5 * w[tiny], half[tiny])
+    return out
 
 
 @dataclass
@@ -108,76 +116,87 @@ class TwoArmDiffIK:
         self.qd = np.zeros(N)
         self.posture_target = np.tile(arm.home, (2, 1))   # the posture term's pull (the checker sets the start)
         self._mid, self._half = (arm.upper + arm.lower) / 2, (arm.upper - arm.lower) / 2
+        self._bases = np.array(self.bases)
+        self._weights = np.array([1.0, 1.0, 1.0, rotation_weight, rotation_weight, rotation_weight])
+        self._ql, self._qu = arm.lower + arm.limit_margin, arm.upper - arm.limit_margin
+        self._radii = np.append([r for _, _, r in arm.capsules], gripper_radius)
+        self._moved = np.array([self._moved_by(c) for c in range(k + 1)])
+        self._shoe = tuple(np.array(x, dtype=int).reshape(-1) for x in zip(*self.shoe_rows)) if self.shoe_rows else ()
+        self._obstacle_ends = np.array([[o.a, o.b] for o in self.obstacles], dtype=float).reshape(-1, 2, 3)
+        self._obstacle_radii = np.array([o.radius for o in self.obstacles], dtype=float)
+        self._H0 = np.kron(np.eye(2), (posture + 1e-9) * np.eye(self.n))
+        self._A0 = np.zeros((self.m, N))
+        self._A0[:N] = np.eye(N)
+        self._l0, self._u0 = np.full(self.m, -np.inf), np.full(self.m, np.inf)
 
     def step(self, q: np.ndarray, targets, target_velocities=None) -> tuple[np.ndarray, StepReport]:
         """One update from joint positions q (2, n) towards `targets` (two 4x4 gripper frames; their spatial
         velocities (2, 6) as feed-forward); the new q and the report (its errors and margins are those at q, the
-        configuration this update starts from, against this update's targets)."""
-        n, N, dt = self.n, 2 * self.n, self.dt
-        H, g, lo, hi = np.zeros((N, N)), np.zeros(N), np.empty(N), np.empty(N)
-        W = np.diag([1, 1, 1, self.wr, self.wr, self.wr])
-        ql, qu = self.arm.lower + self.arm.limit_margin, self.arm.upper - self.arm.limit_margin
-        segs = []
-        pe, re, margin, manip = (np.zeros(2) for _ in range(4))
-        for s in range(2):
-            G, J, origins, axes = self.arm.jacobian(q[s], self.bases[s])
-            pe[s] = np.linalg.norm(targets[s][:3, 3] - G[:3, 3])
-            re[s] = np.linalg.norm(rotation_error(G[:3, :3], targets[s][:3, :3]))
-            margin[s] = np.min(np.minimum(q[s] - self.arm.lower, self.arm.upper - q[s]))
-            manip[s] = np.sqrt(max(np.linalg.det(J @ J.T), 0.0))
-            v = np.zeros(6) if target_velocities is None else np.array(target_velocities[s], dtype=float)
-            v[:3] += self.gain * (targets[s][:3, 3] - G[:3, 3])
-            v[3:] += self.gain * rotation_error(G[:3, :3], targets[s][:3, :3])
-            sl = slice(s * n, (s + 1) * n)
-            H[sl, sl] = J.T @ W @ J + self.posture * np.eye(n)
-            # the posture's pull to its target, and a push from the limits: the gradient of sum(((q - mid) / half)^8),
-            # flat over most of the range and steep in its last fifth (the redundancy resolution of Liegeois, 1977)
-            x = (q[s] - self._mid) / self._half
-            g[sl] = (-J.T @ W @ v - self.posture * 0.5 * (self.posture_target[s] - q[s])
-                     + self.limit_gain * 8 * x ** 7 / self._half)
-            brake = self.arm.max_acceleration * dt
-            lo[sl] = np.maximum.reduce([(ql - q[s]) / dt, -self.arm.max_speed, self.qd[sl] - brake])
-            hi[sl] = np.minimum.reduce([(qu - q[s]) / dt, self.arm.max_speed, self.qd[sl] + brake])
-            S, R = self.arm.segments(origins)
-            half = self.gripper_half_length
-            grip = np.array([G[:3, 3] - half * G[:3, 0], G[:3, 3] + half * G[:3, 0]])
-            segs.append((np.concatenate([S, grip[None]]), np.append(R, self.gripper_radius), origins, axes))
+        configuration this update starts from, against this update's targets). Both arms in one numpy pass."""
+        n, N, dt, arm = self.n, 2 * self.n, self.dt, self.arm
+        q, T = np.asarray(q, dtype=float), np.asarray(targets, dtype=float)
+        origins, axes, G = arm.chains(q, self._bases)
+        J = np.concatenate([arm.point_jacobians(origins, axes, G[:, :3, 3], (n, n)), axes.transpose(0, 2, 1)], 1)
+        dp, dr = T[:, :3, 3] - G[:, :3, 3], rotation_errors(G[:, :3, :3], T[:, :3, :3])
+        pe, re = np.linalg.norm(dp, axis=1), np.linalg.norm(dr, axis=1)
+        margin = np.minimum(q - arm.lower, arm.upper - q).min(axis=1)
+        manip = np.sqrt(np.maximum(np.linalg.det(J @ J.transpose(0, 2, 1)), 0.0))
+        v = np.zeros((2, 6)) if target_velocities is None else np.array(target_velocities, dtype=float)
+        v = v + self.gain * np.concatenate([dp, dr], axis=1)
+        WJ = J * self._weights[:, None]
+        H = self._H0.copy()                     # the posture term's and OSQP's regularization on the diagonal
+        H[:n, :n] += J[0].T @ WJ[0]
+        H[n:, n:] += J[1].T @ WJ[1]
+        # the posture's pull to its target, and a push from the limits: the gradient of sum(((q - mid) / half)^8),
+        # flat over most of the range and steep in its last fifth (the redundancy resolution of Liegeois, 1977)
+        x = (q - self._mid) / self._half
+        g = (-np.einsum("bkn,bk->bn", WJ, v) - self.posture * 0.5 * (self.posture_target - q)
+             + self.limit_gain * 8 * x ** 7 / self._half).reshape(-1)
+        brake, qd_prev = arm.max_acceleration * dt, self.qd.reshape(2, n)
+        lo = np.maximum(np.maximum((self._ql - q) / dt, -arm.max_speed), qd_prev - brake).reshape(-1)
+        hi = np.minimum(np.minimum((self._qu - q) / dt, arm.max_speed), qd_prev + brake).reshape(-1)
+        half = self.gripper_half_length
+        grip = np.stack([G[:, :3, 3] - half * G[:, :3, 0], G[:, :3, 3] + half * G[:, :3, 0]], axis=1)
+        caps = arm.segments(origins)[0]                                     # (2, k, 2, 3)
+        segs = np.concatenate([caps, grip[:, None]], axis=1)                # (2, k + 1, 2, 3): the gripper last
         bad = lo > hi                                        # a joint too fast to stop short of its limit
         lo[bad] = hi[bad] = 0.5 * (lo[bad] + hi[bad])
-        A = np.zeros((self.m, N))
-        A[:N] = np.eye(N)
-        l, u = np.concatenate([lo, np.full(self.m - N, -np.inf)]), np.concatenate([hi, np.full(self.m - N, np.inf)])
-        (Sa, Ra, oa, aa), (Sb, Rb, ob, ab) = segs
-        I, J = self._pair_index
-        d, pa, pb = segment_distances(Sa[I, 0], Sa[I, 1], Sb[J, 0], Sb[J, 1])
-        d -= Ra[I] + Rb[J]
+        A, l, u = self._A0.copy(), self._l0.copy(), self._u0.copy()
+        l[:N], u[:N] = lo, hi
+        I, J_ = self._pair_index
+        d, pa, pb = segment_distances(segs[0, I, 0], segs[0, I, 1], segs[1, J_, 0], segs[1, J_, 1])
+        d -= self._radii[I] + self._radii[J_]
         arm_distance = float(d.min())
-        for r in np.flatnonzero(d < 0.3):                  # beyond, no update can bring a pair within clearance
-            nrm = (pa[r] - pb[r]) / max(np.linalg.norm(pa[r] - pb[r]), 1e-9)
-            A[N + r, :n] = nrm @ ArmModel.point_jacobian(oa, aa, pa[r], self._moved_by(I[r]))
-            A[N + r, n:] = -(nrm @ ArmModel.point_jacobian(ob, ab, pb[r], self._moved_by(J[r])))
-            l[N + r] = -(d[r] - self.clearance) / self.tau
+        near = np.flatnonzero(d < 0.3)                  # beyond, no update can bring a pair within clearance
+        if near.size:
+            nrm = self._unit(pa[near] - pb[near])
+            Ja = arm.point_jacobians(origins[:1], axes[:1], pa[near], self._moved[I[near]])
+            Jb = arm.point_jacobians(origins[1:], axes[1:], pb[near], self._moved[J_[near]])
+            A[N + near, :n] = np.einsum("mkn,mk->mn", Ja, nrm)
+            A[N + near, n:] = -np.einsum("mkn,mk->mn", Jb, nrm)
+            l[N + near] = -(d[near] - self.clearance) / self.tau
         shoe_distance = np.inf
         if self.shoe_rows:
-            side, cap, obs = (np.array(x) for x in zip(*self.shoe_rows))
-            S = np.stack([Sa, Sb])[side, cap]
-            O = np.array([[o.a, o.b] for o in self.obstacles])[obs]
+            side, cap, obs = self._shoe
+            S, O = caps[side, cap], self._obstacle_ends[obs]
             d, pa, pb = segment_distances(S[:, 0], S[:, 1], O[:, 0], O[:, 1])
-            d -= np.stack([Ra, Rb])[side, cap] + np.array([o.radius for o in self.obstacles])[obs]
+            d -= self._radii[cap] + self._obstacle_radii[obs]
             shoe_distance = float(d.min())
-            for r in np.flatnonzero(d < 0.3):
-                s_, (_, _, org, ax) = side[r], segs[side[r]]
-                nrm = (pa[r] - pb[r]) / max(np.linalg.norm(pa[r] - pb[r]), 1e-9)
-                row = N + len(self.pairs) + r
-                A[row, s_ * n:(s_ + 1) * n] = nrm @ ArmModel.point_jacobian(org, ax, pa[r], self._moved_by(cap[r]))
-                l[row] = -(d[r] - self.clearance) / self.tau
-        self.solver.update(Px=(H + 1e-9 * np.eye(N))[self._P_idx], q=g, Ax=A[self._A_idx], l=l, u=u)
+            near = np.flatnonzero(d < 0.3)
+            if near.size:
+                sn = side[near]
+                Js = arm.point_jacobians(origins[sn], axes[sn], pa[near], self._moved[cap[near]])
+                rows = N + len(self.pairs) + near
+                A[rows[:, None], sn[:, None] * n + np.arange(n)] = np.einsum("mkn,mk->mn", Js, self._unit(
+                    pa[near] - pb[near]))
+                l[rows] = -(d[near] - self.clearance) / self.tau
+        self.solver.update(Px=H[self._P_idx], q=g, Ax=A[self._A_idx], l=l, u=u)
         qd = self._solve()
         solved = qd is not None
         if not solved:          # the limits cannot all hold (a pair closing faster than it can brake): drop the
             vmax = np.tile(self.arm.max_speed, 2)        # acceleration limits and keep the rest
-            l[:N] = np.maximum((np.tile(ql, 2) - q.reshape(-1)) / dt, -vmax)
-            u[:N] = np.minimum((np.tile(qu, 2) - q.reshape(-1)) / dt, vmax)
+            l[:N] = np.maximum((np.tile(self._ql, 2) - q.reshape(-1)) / dt, -vmax)
+            u[:N] = np.minimum((np.tile(self._qu, 2) - q.reshape(-1)) / dt, vmax)
             self.solver.update(l=l, u=u)
             qd = self._solve()
         if qd is None:
@@ -201,6 +220,10 @@ class TwoArmDiffIK:
         res = self.solver.solve(raise_error=False)
         ok = res.x is not None and np.all(np.isfinite(res.x)) and res.info.status in ("solved", "solved inaccurate")
         return res.x if ok else None
+
+    @staticmethod
+    def _unit(x):
+        return x / np.maximum(np.linalg.norm(x, axis=1), 1e-9)[:, None]
 
     def _moved_by(self, capsule: int) -> int:
         """How many joints, from the base, move a point of capsule `capsule` (the gripper's: all)."""
