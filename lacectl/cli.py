@@ -404,7 +404,7 @@ STAGE_HELP = ", ".join(f"{k} ({v.name})" for k, v in STAGES.items()) + " or all 
 SCENE_HELP = ("a shipped scene (pinch: fingers that squeeze with 10 N, for pinch grasps) or a scene YAML file "
               "(default: the built-in scene)")
 ROBOT_HELP = ("what carries the grippers: floating (the thesis's floating grippers) or iiwa (two KUKA iiwa 14 arms, "
-              "docs/arms.md; PyBullet and MuJoCo) (default: the scene's, floating)")
+              "docs/arms.md; on every engine) (default: the scene's, floating)")
 RANDOMIZE_HELP = (f"randomize each episode's physics, shoe and camera within the ranges of a shipped "
                   f"randomization ({', '.join(shipped_randomizations())}) or a YAML file of ranges")
 

@@ -1,6 +1,6 @@
-"""Arms in the simulator (issue 29, `scene.robot.kind: iiwa`): two iiwa 14 arms carry the grippers on PyBullet and
-MuJoCo, their setpoints tracked by the differential IK (the real OSQP) and the engine's joint servos; a move they
-cannot follow ends as a MoveError naming the arm; the commanded joints come out as CSV."""
+"""Arms in the simulator (issue 29, `scene.robot.kind: iiwa`): two iiwa 14 arms carry the grippers on PyBullet,
+MuJoCo and Drake, their setpoints tracked by the differential IK (the real OSQP) and the engine's joint servos; a
+move they cannot follow ends as a MoveError naming the arm; the commanded joints come out as CSV."""
 import csv
 import re
 
@@ -17,7 +17,7 @@ from lacectl.task.task import Task
 
 # a short settle: the arms' tests are about the arms, not the laces' rest
 SHORT = {"sim": {"rest_settle_time": 0.3, "settle_time": 0.1}}
-ARM_BACKENDS = ["pybullet", "mujoco"]
+ARM_BACKENDS = ["pybullet", "mujoco", "drake"]
 
 
 def arm_scene(**robot):
@@ -35,13 +35,6 @@ def test_robot_is_a_scene_section_a_floating_scene_writes_as_before():
         make_system("mujoco", arm_scene(ik_period=0.007))
 
 
-def test_an_engine_without_arms_refuses_them_and_names_those_with_them():
-    pytest.importorskip("pydrake")
-    with pytest.raises(ConfigError, match=r"scene.robot.kind = 'iiwa': not in this engine.*engines with it: "
-                                          r"mujoco, pybullet"):
-        make_system("drake", arm_scene())
-
-
 def test_a_start_out_of_reach_is_refused_naming_the_arm():
     scene = SceneConfig.from_dict({**SHORT, "robot": "iiwa", "gripper": {"left_position": [0.0, -1.5, 0.5]}})
     with pytest.raises(ConfigError, match=r"scene.gripper.left_position = .*the left arm \(iiwa14\) cannot reach it"):
@@ -51,6 +44,8 @@ def test_a_start_out_of_reach_is_refused_naming_the_arm():
 @pytest.mark.slow
 @pytest.mark.parametrize("backend", ARM_BACKENDS)
 def test_the_arms_hold_the_grippers_at_their_start_and_carry_them_through_a_move(backend):
+    if backend == "drake":
+        pytest.importorskip("pydrake")
     scene = arm_scene()
     with make_system(backend, scene) as system:
         g = scene.gripper
@@ -87,8 +82,11 @@ def test_a_move_the_arms_cannot_follow_ends_the_episode_with_a_move_error_naming
 
 
 @pytest.mark.slow
-def test_a_branch_point_with_arms_continues_bitwise_the_same_every_time():
-    with make_system("mujoco", arm_scene()) as system:
+@pytest.mark.parametrize("backend", ["mujoco", "drake"])
+def test_a_branch_point_with_arms_continues_bitwise_the_same_every_time(backend):
+    if backend == "drake":
+        pytest.importorskip("pydrake")
+    with make_system(backend, arm_scene()) as system:
         system.move(Move(np.array([[0.0, 0.0, 0.02, 0.0], [0.0, 0.0, 0.02, 0.0]]), "up"))
         state = system.save_state()
         runs = []

@@ -10,7 +10,11 @@ locking), so an initial condition moves it without rebuilding the plant.
 Grippers are floating bodies driven as the original drove them: lacectl's
 setpoint generator and spatial-force PID, applied every physics step as an
 externally applied spatial force; the fingers are prismatic joints under SAP's
-implicit PD control (kp 4000, kd 5, 40 N).
+implicit PD control (kp 4000, kd 5, 40 N). With arms (scene.robot.kind: iiwa) each gripper is welded to an
+iiwa's flange instead: the arm is the URDF lacectl.sim.arm reads (pybullet_data's kuka_iiwa, its collision
+meshes read as the convex hulls of their .obj twins, since Drake reads no STL), its joints under SAP's implicit PD
+(the joint servos of the other engines) fed the differential IK's commands every control update, its weight
+off (gravity disabled on the arms: the robot's own gravity compensation).
 
 The plant is built once; reset() (the control flow is ShoeSystem's) copies the
 built context back, which is exact. Engine settings live in the scene's
@@ -18,8 +22,11 @@ built context back, which is exact. Engine settings live in the scene's
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import logging
 import math
+import re
 from dataclasses import dataclass
 from importlib.metadata import version
 
@@ -29,6 +36,7 @@ from pydrake.geometry import (Box, Capsule, ClippingRange, CollisionFilterDeclar
                               RenderEngineVtkParams)
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import (AddMultibodyPlant, CoulombFriction, ExternallyAppliedSpatialForce,
                                      MultibodyPlantConfig)
 from pydrake.multibody.tree import (FixedOffsetFrame, PdControllerGains, PrismaticJoint, QuaternionFloatingJoint,
@@ -87,8 +95,24 @@ def _box_inertia(mass, half, center) -> SpatialInertia:
     return SpatialInertia.SolidBoxWithMass(mass, *(2 * h for h in half)).Shift(-np.asarray(center, dtype=float))
 
 
+# the arms' joint servos (scene.robot.kind: iiwa): SAP's implicit PD on each joint under KUKA's torque limits, the
+# gains and rotor inertia the MuJoCo backend's (lacectl_mujoco.system: ARM_KP, ARM_KV, ARM_ARMATURE)
+ARM_KP = 3000.0         # N m/rad
+ARM_KV = 100.0          # N m s/rad
+ARM_ROTOR_INERTIA = 0.1     # kg m^2
+PEDESTAL_HALF_WIDTH = 0.1   # m
+
+
+def _drake_urdf(urdf) -> str:
+    """The arm's URDF as Drake reads it: mesh paths absolute, each .stl (collision) its .obj twin."""
+    text = urdf.read_text()
+    return re.sub(r'filename="([^"/][^"]*?)(\.stl|\.obj)"',
+                  lambda m: f'filename="{(urdf.parent / m.group(1)).as_uri()}.obj"', text)
+
+
 class DrakeShoeSystem(ShoeSystem):
     """ShoeSystem on Drake. `scene.backend['drake']` may override DrakeSettings' defaults."""
+    robots = ("floating", "iiwa")
     max_links_per_lace = None   # no engine limit; the scene's 128 bounds the work (Drake's step cost grows fastest)
 
     def __init__(self, scene):
@@ -130,6 +154,7 @@ class DrakeShoeSystem(ShoeSystem):
                             Cylinder(co.radius, 2 * la.anchor_y), "connector", co.friction, palette.CONNECTOR)]
         self._add_laces(plant, world)
         self._add_grippers(plant, world)
+        static += self._add_arms(plant, world, shoe_body)
         plant.Finalize()
         # neighbouring lace links do not collide (they are two joints apart), nor the static parts with the
         # anchors (locked, so static too), nor a gripper's fingers with each other
@@ -141,9 +166,18 @@ class DrakeShoeSystem(ShoeSystem):
                 manager.Apply(CollisionFilterDeclaration().ExcludeWithin(GeometrySet([a, b])))
         for geoms in self._gripper_geoms:
             manager.Apply(CollisionFilterDeclaration().ExcludeWithin(GeometrySet(geoms[1:])))
+        # within an arm no pair collides, nor its last two links with its gripper, nor its base with the pedestals
+        for side, bodies in enumerate(self._arm_bodies):
+            arm = plant.CollectRegisteredGeometries(bodies)
+            manager.Apply(CollisionFilterDeclaration().ExcludeWithin(arm))
+            manager.Apply(CollisionFilterDeclaration().ExcludeBetween(
+                plant.CollectRegisteredGeometries(bodies[-2:]), GeometrySet(self._gripper_geoms[side])))
+            manager.Apply(CollisionFilterDeclaration().ExcludeBetween(
+                plant.CollectRegisteredGeometries(bodies[:2]), GeometrySet(static)))
         try:        # offscreen through EGL; a machine without it still simulates, and render() says why not
-            sg.AddRenderer("vtk", MakeRenderEngineVtk(RenderEngineVtkParams(backend="EGL",
-                                                                            default_clear_color=[1.0, 1.0, 1.0])))
+            with _quiet_drake():        # the arms' meshes carry materials of their own beside the URDF's: not news
+                sg.AddRenderer("vtk", MakeRenderEngineVtk(RenderEngineVtkParams(backend="EGL",
+                                                                                default_clear_color=[1.0, 1.0, 1.0])))
             self._render_error = ""
         except RuntimeError as exc:
             self._render_error = str(exc).splitlines()[0]
@@ -158,6 +192,12 @@ class DrakeShoeSystem(ShoeSystem):
         for inst in self._instances:
             plant.get_actuation_input_port(inst).FixValue(self.plant_context, np.zeros(2))
         self._desired_ports = [plant.get_desired_state_input_port(inst) for inst in self._instances]
+        self._arm_ports = []
+        for inst in self._arm_instances:
+            plant.get_actuation_input_port(inst).FixValue(self.plant_context, np.zeros(self.arms.arm.dof))
+            self._arm_ports.append(plant.get_desired_state_input_port(inst))
+        if self.arms is not None:
+            self._force_port.FixValue(self.plant_context, [])
         self._built = self.context.Clone()
         # bodies -> owner: 1 + gripper side, 3 + lace side (for the contact pairs)
         self._owner = {}
@@ -172,7 +212,8 @@ class DrakeShoeSystem(ShoeSystem):
         self._grip_R = [_rpy(rpy) for rpy in (g.left_rpy, g.right_rpy)]
         self._lace_q_index = [np.array([j.position_start() for j in js]) for js in self._lace_joints]
         self._lace_v_index = [np.array([j.velocity_start() for j in js]) for js in self._lace_joints]
-        self._grip_v_index = [plant.GetJointByName(f"{n}_gripper").velocity_start() + 3 for n in NAMES]
+        self._grip_v_index = ([] if self.arms is not None else
+                              [plant.GetJointByName(f"{n}_gripper").velocity_start() + 3 for n in NAMES])
         self._rate_limit = s.sim.max_speed / min(la.link_lengths)   # rad/s: a joint this fast moves a link past it
 
     def _add_laces(self, plant, world):
@@ -224,7 +265,8 @@ class DrakeShoeSystem(ShoeSystem):
             body = plant.AddRigidBody(f"{name}_gripper", inst, _box_inertia(g.body_mass, (bx, by, bz), (0, 0, 0)))
             geoms = [_geometry(plant, body, RigidTransform(), Box(2 * bx, 2 * by, 2 * bz), f"{name}_gripper",
                                g.friction, rgba)]
-            plant.AddJoint(QuaternionFloatingJoint(f"{name}_gripper", world.body_frame(), body.body_frame()))
+            if self.arms is None:       # with arms, the flange holds it (_add_arms)
+                plant.AddJoint(QuaternionFloatingJoint(f"{name}_gripper", world.body_frame(), body.body_frame()))
             fingers, fjoints = [], []
             for k, sign in enumerate((-1.0, 1.0)):
                 centres = ([sign * fx, by + fy, 0.0], [sign * (kx - g.block_inset), by + 2 * fy - ky, 0.0])
@@ -247,6 +289,38 @@ class DrakeShoeSystem(ShoeSystem):
             self._fingers.append(fingers)
             self._finger_joints.append(fjoints)
             self._gripper_geoms.append(geoms)
+
+    def _add_arms(self, plant, world, shoe_body) -> list:
+        """With arms: per side the robot's URDF, its base welded on a pedestal, a PD-servoed actuator per joint, the
+        gripper welded at the flange. The pedestals' collision geometries (on the shoe's static body)."""
+        self._arm_instances, self._arm_bodies, self._arm_joints = [], [], []
+        if self.arms is None:
+            return []
+        model, pedestals = self.arms.arm, []
+        text = _drake_urdf(model.urdf)
+        F = RigidTransform(model.flange_to_gripper())
+        for side, name in enumerate(NAMES):
+            with _quiet_drake():        # the URDF's massless base link (welded) draws a warning: not news
+                inst = Parser(plant, f"{name}_arm").AddModelsFromString(text, "urdf")[0]
+            base = model.bases[name]
+            joints = [plant.GetJointByName(j.name, inst) for j in model.joints]
+            bodies = [plant.GetBodyByName(joints[0].parent_body().name(), inst)] + [j.child_body() for j in joints]
+            plant.WeldFrames(world.body_frame(), bodies[0].body_frame(), RigidTransform(base))
+            plant.WeldFrames(bodies[-1].body_frame(), self._grippers[side].body_frame(), F)
+            for j, torque in zip(joints, model.max_torque):
+                act = plant.AddJointActuator(f"{name}_arm_{j.name()}", j, float(torque))
+                act.set_controller_gains(PdControllerGains(p=ARM_KP, d=ARM_KV))
+                act.set_default_rotor_inertia(ARM_ROTOR_INERTIA)
+            plant.set_gravity_enabled(inst, False)
+            h = 0.5 * base[2, 3]
+            if h > 0:
+                pedestals.append(_geometry(plant, shoe_body, RigidTransform([base[0, 3], base[1, 3], h]),
+                                           Box(2 * PEDESTAL_HALF_WIDTH, 2 * PEDESTAL_HALF_WIDTH, 2 * h),
+                                           f"{name}_pedestal", self.scene.shoe.friction, palette.CONNECTOR))
+            self._arm_instances.append(inst)
+            self._arm_bodies.append(bodies)
+            self._arm_joints.append(joints)
+        return pedestals
 
     # --- ShoeSystem ----------------------------------------------------------------
     @property
@@ -283,20 +357,39 @@ class DrakeShoeSystem(ShoeSystem):
 
     def place_grippers(self):
         g, pc = self.scene.gripper, self.plant_context
+        if self.arms is not None:           # the arms at their start; the flanges hold the grippers
+            self.arms.reset()
+            for joints, q in zip(self._arm_joints, self.arms.start):
+                for j, qi in zip(joints, q):
+                    j.set_angle(pc, float(qi))
+                    j.set_angular_rate(pc, 0.0)
+            self._servo_arms(self.arms.start, np.zeros_like(self.arms.start))
         for arm, pos in enumerate((g.left_position, g.right_position)):
-            self.plant.SetFreeBodyPose(pc, self._grippers[arm], RigidTransform(self._grip_R[arm], list(pos)))
+            if self.arms is None:
+                self.plant.SetFreeBodyPose(pc, self._grippers[arm], RigidTransform(self._grip_R[arm], list(pos)))
             for j in self._finger_joints[arm]:
                 j.set_translation(pc, 0.5 * g.start_width)
                 j.set_translation_rate(pc, 0.0)
             self._pids[arm].reset()
-        self.apply_setpoints()
-        self._apply_pid()
+        self._servo_fingers()
+        if self.arms is None:
+            self._apply_pid()
         self.simulator.Initialize()
 
     def apply_setpoints(self):
+        self._servo_fingers()
+        if self.arms is not None:
+            self._servo_arms(*self.arms.command(self.setpoints))
+
+    def _servo_fingers(self):
         for port, sp in zip(self._desired_ports, self.setpoints):
             half = 0.5 * sp.current[3]
             port.FixValue(self.plant_context, np.array([half, half, 0.0, 0.0]))
+
+    def _servo_arms(self, q, qd):
+        """The arms' joint servos' targets: positions q and rates qd, (2, n)."""
+        for port, qs, qds in zip(self._arm_ports, q, qd):
+            port.FixValue(self.plant_context, np.concatenate([qs, qds]))
 
     def _apply_pid(self):
         """The spatial-force PID toward each setpoint, as externally applied spatial forces at the body origin."""
@@ -321,7 +414,8 @@ class DrakeShoeSystem(ShoeSystem):
         for _ in range(steps):
             if self._failure:
                 return
-            self._apply_pid()
+            if self.arms is None:
+                self._apply_pid()
             try:
                 self.simulator.AdvanceTo(self.context.get_time() + self.dt)
             except RuntimeError as exc:
@@ -330,6 +424,10 @@ class DrakeShoeSystem(ShoeSystem):
             self._time += self.dt
 
     def gripper_speeds_squared(self):
+        if self.arms is not None:
+            speeds = [self.plant.EvalBodySpatialVelocityInWorld(self.plant_context, b).translational()
+                      for b in self._grippers]
+            return [float(v @ v) for v in speeds]
         v = self.plant.GetVelocities(self.plant_context)
         return [float(v[i:i + 3] @ v[i:i + 3]) for i in self._grip_v_index]
 
@@ -414,16 +512,20 @@ class DrakeShoeSystem(ShoeSystem):
     def save_state(self):
         """A branch point: Drake's whole context (its sampled contact results included) and the controllers'."""
         return (self.context.Clone(), self._time, self._failure,
-                [(sp.state(), list(pid.integral)) for sp, pid in zip(self.setpoints, self._pids)])
+                [(sp.state(), list(pid.integral)) for sp, pid in zip(self.setpoints, self._pids)],
+                None if self.arms is None else self.arms.state())
 
     def restore_state(self, state) -> None:
-        context, t, failure, ctrl = state
+        context, t, failure, ctrl, arms = state
         self.context.SetTimeStateAndParametersFrom(context)
         self._time, self._failure = t, failure
         for sp, pid, (sp_state, integral) in zip(self.setpoints, self._pids, ctrl):
             sp.set_state(sp_state)
             pid.integral = list(integral)
-        self.apply_setpoints()
+        self._servo_fingers()
+        if arms is not None:
+            self.arms.restore(arms)
+            self._servo_arms(self.arms.q, self.arms.ik.qd.reshape(2, -1))
         self.simulator.Initialize()
 
     def render(self, width=640, height=480, camera=None) -> np.ndarray:
@@ -446,6 +548,18 @@ class DrakeShoeSystem(ShoeSystem):
         except RuntimeError as exc:
             raise RuntimeError(f"Drake cannot render offscreen (VTK on EGL): {str(exc).splitlines()[0]}") from exc
         return np.array(image.data[:, :, :3], dtype=np.uint8)
+
+
+@contextlib.contextmanager
+def _quiet_drake():
+    """Drake's warnings off (errors still shown) for a call whose warnings are known and harmless."""
+    log = logging.getLogger("drake")
+    level = log.level
+    log.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        log.setLevel(level)
 
 
 def _offset_frame(name, body, p):
