@@ -91,6 +91,16 @@ def test_the_pinch_demonstration_lifts_throws_and_holds_both_loops_from_nominal(
     left, right = holds(mujoco_system)
     assert [h.lace for h in left] == ["left"] and [h.lace for h in right] == ["right"]
     assert all(abs(h.s - 0.8) < 0.1 for h in left + right)      # still the points pinched in stage 1
+    # no second throw yet: with the loops cut, the first throw's ends closed above the knot are the unknot
+    ok, why = Task.judge(4, mujoco_system, mujoco_system.observe())
+    assert not ok and why.startswith("no second throw: cutting both loops at their tips leaves det 1"), why
+    ok, why = Task.judge(5, mujoco_system, mujoco_system.observe())
+    assert not ok and why == "the left and right gripper still pinches a lace: a bow is judged once both let go"
+    mujoco_system.move(Move(np.array([[0.0, 0.0, 0.0, 0.04], [0.0, 0.0, 0.0, 0.04]]), "let go"))
+    mujoco_system.hold(2.0)
+    assert holds(mujoco_system) == [[], []]
+    ok, why = Task.judge(5, mujoco_system, mujoco_system.observe())
+    assert not ok and why.startswith("no bow: closed as a whole the lace is not the unknot"), why
 
 
 def test_the_loops_check_fails_before_the_loops_are_made(mujoco_system):

@@ -31,11 +31,11 @@ from lacectl.task.curves import (close_curve, closest_approach, is_closed, lace_
 from lacectl.task.invariants import (GaussCode, KnotInvariants, determinant, gauss_code, knot_invariants,
                                      vassiliev_v2, vassiliev_v3)
 from lacectl.task.ties import (FIRST_THROW_LINK, BowCheck, FirstThrowCheck, Loop, check_bow, check_first_throw, cut_at,
-                               find_loops)
+                               find_loops, unslip)
 
 __all__ = [
     "FIRST_THROW_LINK", "BowCheck", "FirstThrowCheck", "GaussCode", "KnotInvariants", "Loop",
     "check_bow", "check_first_throw", "close_curve", "closest_approach", "cut_at", "determinant",
     "find_loops", "gauss_code", "is_closed", "knot_invariants", "lace_halves", "linking_number",
-    "resample", "vassiliev_v2", "vassiliev_v3", "whole_lace", "writhe",
+    "resample", "unslip", "vassiliev_v2", "vassiliev_v3", "whole_lace", "writhe",
 ]

@@ -14,6 +14,13 @@ Stage 3, the bow's loops (issue 27): each lace leaves the knot core (the ball of
 the laces cross) and comes back into it in a loop at least LOOP_LINKS of its links long, and its own gripper
 pinches that loop (lacectl.task.grasp: held between the fingers, not hooked).
 
+Stage 4, the second throw (issue 27): the loops crossed and pulled through each other, still held; cutting both
+loops at their tips (keeping the piece on the shoe) leaves a square knot (lacectl.task.knots.unslip). Stage 5,
+the bow: both grippers have let go, the laces have settled for STAGES[5].settle seconds, and check_bow passes (the
+whole lace the unknot, a loop of LOOP_LINKS links out of the core each side, tails, and a square knot once the
+loops are cut). Both read knots with the radial closure (docs/knots.md), which is not yet shown to read a
+simulated bow right (docs/knots.md, "What the radial rule reads on a shoe"); no demonstration reaches them yet.
+
 The old check (laces_wrap, tie_success: net signed crossings of at least one
 full twist in one of three axis projections) is kept as a diagnostic only: it
 sees a wrap from a lucky side, not a knot.
@@ -27,7 +34,8 @@ import numpy as np
 from lacectl.sim.lace_geometry import N_KEYPOINTS
 from lacectl.sim.inputs import ARMS
 from lacectl.task.grasp import holds
-from lacectl.task.knots import FIRST_THROW_LINK, check_first_throw, find_loops, knot_invariants, lace_halves
+from lacectl.task.knots import (FIRST_THROW_LINK, check_bow, check_first_throw, find_loops, knot_invariants,
+                                lace_halves, unslip)
 
 MID = N_KEYPOINTS // 2  # keypoint 27 is the middle of the connector
 FIRST_THROW_REACH = 0.15  # m from the shoe top's centre: a throw tight against the shoe, not a wrap in the air
@@ -144,20 +152,33 @@ def _distance_to_polyline(points: np.ndarray, p: np.ndarray) -> float:
     return float(np.min(np.linalg.norm(a + t[:, None] * ab - p, axis=1)))
 
 
+def _knot_loops(system, obs):
+    """Where the laces cross near the shoe top (the knot core's centre, None where they never come close), each
+    side's loops out of the core of at least LOOP_LINKS links (farthest tip first), and that length (m)."""
+    r = check_first_throw(obs.keypoints, shoe_top(system.scene), FIRST_THROW_REACH, shoe_index=MID)
+    shortest = LOOP_LINKS * float(np.median(system.scene.lace.link_lengths))
+    if r.crossing_point is None:
+        return None, ([], []), shortest
+    loops = find_loops(obs.keypoints, r.crossing_point, BOW_CORE_RADIUS, shoe_index=MID)[:2]
+    return r.crossing_point, loops, shortest
+
+
+def _no_loop(name, found, shortest) -> str:
+    return (f"no {name} loop of {shortest:.2f} m out of the knot core ({len(found)} shorter: "
+            f"{', '.join(f'{lp.length:.2f} m' for lp in found) or 'none'})")
+
+
 def loops_formed(system, obs) -> tuple[bool, str]:
     """Stage 3's check: a loop of each lace out of the knot core, pinched by that lace's gripper (module
     docstring)."""
-    r = check_first_throw(obs.keypoints, shoe_top(system.scene), FIRST_THROW_REACH, shoe_index=MID)
-    if r.crossing_point is None:
+    core, loops, shortest = _knot_loops(system, obs)
+    if core is None:
         return False, "no knot core: the laces never come close to each other"
-    loops = find_loops(obs.keypoints, r.crossing_point, BOW_CORE_RADIUS, shoe_index=MID)[:2]
-    shortest = LOOP_LINKS * float(np.median(system.scene.lace.link_lengths))
     held = holds(system)
     for k, (name, found) in enumerate(zip(ARMS, loops)):
         long = [lp for lp in found if lp.length >= shortest]
         if not long:
-            return False, (f"no {name} loop of {shortest:.2f} m out of the knot core ({len(found)} shorter: "
-                           f"{', '.join(f'{lp.length:.2f} m' for lp in found) or 'none'})")
+            return False, _no_loop(name, found, shortest)
         pinched = [obs.gripper_positions[k] + obs.gripper_rotations[k] @ np.array([h.x, h.y, 0.0])
                    for h in held[k] if h.lace == name]
         near = system.scene.lace.radius + 0.02
@@ -166,6 +187,34 @@ def loops_formed(system, obs) -> tuple[bool, str]:
             where = "it pinches the lace elsewhere" if pinched else "it pinches nothing"
             return False, f"the {name} gripper does not pinch the {name} loop ({where})"
     return True, ""
+
+
+def second_throw(system, obs) -> tuple[bool, str]:
+    """Stage 4's check: cutting each side's farthest loop at its tip leaves a square knot (module docstring)."""
+    core, loops, shortest = _knot_loops(system, obs)
+    if core is None:
+        return False, "no knot core: the laces never come close to each other"
+    long = [[lp for lp in found if lp.length >= shortest] for found in loops]
+    for name, found, kept in zip(ARMS, loops, long):
+        if not kept:
+            return False, _no_loop(name, found, shortest)
+    knot = unslip(obs.keypoints, [long[0][0], long[1][0]], MID)
+    if knot.name == "square":
+        return True, ""
+    return False, (f"no second throw: cutting both loops at their tips leaves det {knot.determinant}, v2 {knot.v2}, "
+                   f"v3 {knot.v3} ({knot.name}), where a second throw leaves a square knot")
+
+
+def bow_tied(system, obs) -> tuple[bool, str]:
+    """Stage 5's check: the grippers hold no lace, and check_bow passes round the knot core (module docstring)."""
+    held = [name for name, h in zip(ARMS, holds(system)) if h]
+    if held:
+        return False, f"the {' and '.join(held)} gripper still pinches a lace: a bow is judged once both let go"
+    core, _, shortest = _knot_loops(system, obs)
+    if core is None:
+        return False, "no knot core: the laces never come close to each other"
+    r = check_bow(obs.keypoints, core, BOW_CORE_RADIUS, shoe_index=MID, min_loop_length=shortest)
+    return (True, "") if r else (False, f"no bow: {r.reason}")
 
 
 def tie_numbers(system, obs) -> dict:

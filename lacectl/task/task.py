@@ -18,7 +18,7 @@ import numpy as np
 
 from lacectl.errors import ConfigError
 from lacectl.task.cost import DIVERGED_COST, DemonstrationCost
-from lacectl.task.success import first_throw, laces_lifted, loops_formed
+from lacectl.task.success import bow_tied, first_throw, laces_lifted, loops_formed, second_throw
 
 
 @dataclass(frozen=True)
@@ -32,7 +32,9 @@ class StageSpec:
 
 STAGES = {1: StageSpec("lift both laces", laces_lifted),
           2: StageSpec("first throw", first_throw, settle=1.0),
-          3: StageSpec("loops formed", loops_formed, settle=0.5)}
+          3: StageSpec("loops formed", loops_formed, settle=0.5),
+          4: StageSpec("second throw", second_throw, settle=0.5),
+          5: StageSpec("bow", bow_tied, settle=2.0)}
 
 
 class Task:

@@ -132,6 +132,13 @@ def cut_at(curve, tips, keep: int) -> np.ndarray:
     return c[lo:hi + 1].copy()
 
 
+def unslip(curve, loops, shoe_index=None, seed: int = 0):
+    """The knot left when each of `loops` is cut at its tip, the piece on the shoe kept and closed radially
+    (cut_at): a bow's square knot, and a second throw's while its loops are still held."""
+    c = _curve(curve, min_points=3)
+    return knot_invariants(cut_at(c, [lp.tip for lp in loops], _shoe(c, shoe_index)), seed)
+
+
 @dataclass(frozen=True)
 class BowCheck:
     """The bow's verdict, with the numbers it rests on."""
@@ -182,7 +189,7 @@ def check_bow(curve, core_center, core_radius: float, shoe_index=None, min_loop_
     short = [f"{side} tail is {t:.3f} long" for side, t in zip(("left", "right"), tails) if t < min_tail]
     if short:
         return result("; ".join(short) + f" (needs {min_tail:.3f})", loops=loops)
-    unslipped = knot_invariants(cut_at(c, [loops[0].tip, loops[1].tip], k), seed)
+    unslipped = unslip(c, loops, k, seed)
     name = unslipped.name
     if name == "square":
         return result("", name, unslipped, loops)
