@@ -108,6 +108,7 @@ def judge(out, name, policy, pool, conditions):
     s, eps = data["summary"], data["episodes"]
     return {"full_ties": s["successes"], "episodes_judged": s["episodes"],
             "lifts": sum(bool(e["success"].get("1")) for e in eps),
+            "first_throws": sum(bool(e["success"].get("2")) for e in eps),
             "max_grip_force_N": s["max_grip_force_N"], "max_joint_excess_rad": s["max_joint_excess_rad"],
             "unsound": sum(not e.sound for e in Results.from_json(path).episodes),
             "judge_wall_s": s["wall_time_s"], "failures": s["failures"]}
@@ -121,14 +122,16 @@ def render(summary):
              f"{b['sigma0']}, penalty {b['penalty']} per failed tie, seed 0. Judged: the search's final mean, on the "
              f"{b['conditions']} set (100 conditions no search saw). stage2-margin-sound differs as its docstring "
              f"says: 16 conditions per candidate, non-elitist, margin 0.2, unsound episodes failed.", "",
-             "| policy | parameters searched | episodes spent | search wall time | full ties | lifts | worst force "
-             "| worst joint excess | unsound runs |", "|---|---|---|---|---|---|---|---|---|"]
+             "Full ties: every stage the policy has (a stage search's mean has the stages up to the one searched, "
+             "so beside a demonstration with more stages compare its first throws).", "",
+             "| policy | parameters searched | episodes spent | search wall time | full ties | lifts | first throws "
+             "| worst force | worst joint excess | unsound runs |", "|---|---|---|---|---|---|---|---|---|---|"]
     for name, r in summary["runs"].items():
         spent = f"{r['episodes']}" + (f" ({r['skipped_conditions']} conditions skipped)" if r.get("skipped_conditions")
                                       else "") if "episodes" in r else "-"
         wall = f"{r['search_wall_s'] / 60:.1f} min" if "search_wall_s" in r else "-"
         lines.append(f"| {name} | {r.get('parameters', '-')} | {spent} | {wall} | {r['full_ties']} / "
-                     f"{r['episodes_judged']} | {r['lifts']} | {r['max_grip_force_N']:.0f} N | "
+                     f"{r['episodes_judged']} | {r['lifts']} | {r['first_throws']} | {r['max_grip_force_N']:.0f} N | "
                      f"{r['max_joint_excess_rad']:.3f} rad | {r.get('unsound', '-')} |")
     return "\n".join(lines) + "\n"
 
