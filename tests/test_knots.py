@@ -228,6 +228,15 @@ def test_first_throw_calibration(turns, lo, hi, passes):
         assert bool(check) is passes
 
 
+def test_a_first_throw_is_the_unknot_as_a_whole_its_tails_hanging_or_not():
+    """A first throw winds the laces round each other, it does not knot the lace: closed as a whole (the connector
+    under it) it is the unknot, whether the tails hang down beside the shoe or run out, either hand, so a bow whose
+    loops slip out leaves the unknot, as check_bow asks."""
+    for turns in (0.5, 1.0, -1.0, 2.0):
+        for kw in VARIANTS:
+            assert K.knot_invariants(K.whole_lace(*kc.two_laces(turns, **kw))).key == (1, 0, 0), (turns, kw)
+
+
 def test_first_throw_must_be_near_the_shoe_top():
     far = K.whole_lace(*kc.two_laces(1.0, lift=0.5))
     check = K.check_first_throw(far, SHOE_TOP, 0.15)

@@ -18,8 +18,7 @@ Stage 4, the second throw (issue 27): the loops crossed and pulled through each 
 loops at their tips (keeping the piece on the shoe) leaves a square knot (lacectl.task.knots.unslip). Stage 5,
 the bow: both grippers have let go, the laces have settled for STAGES[5].settle seconds, and check_bow passes (the
 whole lace the unknot, a loop of LOOP_LINKS links out of the core each side, tails, and a square knot once the
-loops are cut). Both read knots with the radial closure (docs/knots.md), which is not yet shown to read a
-simulated bow right (docs/knots.md, "What the radial rule reads on a shoe"); no demonstration reaches them yet.
+loops are cut). Both read knots with the radial closure (docs/knots.md); no demonstration reaches them yet.
 
 The old check (laces_wrap, tie_success: net signed crossings of at least one
 full twist in one of three axis projections) is kept as a diagnostic only: it
