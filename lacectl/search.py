@@ -90,6 +90,7 @@ class CMASearch:
         self.history: list[Generation] = []
         self.best_x, self.best_f = self.x0.copy(), float("inf")
         self.elapsed = 0.0
+        self.steps_run = 0          # generations this object ran itself (not replayed from a checkpoint)
         self.es = None
         self.checkpoint = Checkpoint(self.out)
 
@@ -177,6 +178,7 @@ class CMASearch:
                        n_eval / wall if wall > 0 else 0.0, float(info.get("success", np.nan)),
                        float(info.get("best_success", np.nan)), t_opt, wall, int(info.get("skipped", 0)))
         self.history.append(g)
+        self.steps_run += 1
         self.save()
         if progress:
             progress(f"gen {gen:3d} | best {g.best:.5g} | median {g.median:.5g} | best so far {g.best_so_far:.5g} "
@@ -309,7 +311,9 @@ class CMAPolicySearch(CMASearch):
             if self.randomization is not None:
                 self.randomization.check(getattr(self._running_on, "scene", None) or SceneConfig())
             super().run(resume, progress)
-        if self.out is not None and self.history:
+        # a resumed search with nothing left to run keeps what it wrote: its replayed mean can differ from the
+        # recorded one in the last digit (another machine's rounding), and the written files are what was judged
+        if self.out is not None and self.history and (self.steps_run or not (self.out / "mean.yaml").exists()):
             for which in ("best", "mean"):
                 self.best_demonstration(which).save(self.out / f"{which}.yaml")
             plot_convergence(self.history, self.out / "convergence.png")

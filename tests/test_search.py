@@ -126,6 +126,11 @@ def test_a_tiny_real_search_runs_end_to_end_through_the_process_pool(tmp_path):
     assert best.kind == "open-loop" and best.full_policy.vector.shape == (32,)
     assert np.array_equal(best.full_policy.vector, s.best_x)
     assert (tmp_path / "convergence.png").stat().st_size > 10_000
+    # resumed with nothing left to run, it keeps the files it wrote (a replay may round the mean differently)
+    (tmp_path / "mean.yaml").write_text((tmp_path / "mean.yaml").read_text() + "# judged\n")
+    again = CMAPolicySearch("open-loop", samples=1, executor="serial", out=tmp_path,
+                            config=SearchConfig(popsize=4, generations=2, seed=1)).run(resume=True, progress=None)
+    assert again.steps_run == 0 and (tmp_path / "mean.yaml").read_text().endswith("# judged\n")
     # the conditions are shared by the candidates of a generation and fresh each generation
     assert not np.array_equal(s.conditions_for(0)[0].offsets, s.conditions_for(1)[0].offsets)
     # drawn from the seed: another search with the same seed draws them again, another seed does not
