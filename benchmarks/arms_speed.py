@@ -2,7 +2,7 @@
 nominal condition with floating grippers and with two iiwa arms (scene.robot.kind: iiwa), alternated on one core,
 best of --repeats each, per backend; and of the arms' wall time, the share their differential IK takes.
 Prints the figures and writes benchmarks/results/arms/speed.{json,md}.
-Usage: python benchmarks/arms_speed.py [--backend mujoco pybullet] [--repeats 3]
+Usage: python benchmarks/arms_speed.py [--backend mujoco pybullet drake] [--repeats 3]
 """
 import argparse
 import json
@@ -18,7 +18,7 @@ from lacectl.sim.scene import SceneConfig
 from yardstick import host_load
 
 ap = argparse.ArgumentParser()
-ap.add_argument("--backend", nargs="+", default=["mujoco", "pybullet"])
+ap.add_argument("--backend", nargs="+", default=["mujoco", "pybullet", "drake"])
 ap.add_argument("--repeats", type=int, default=3)
 args = ap.parse_args()
 OUT = Path(__file__).parent / "results" / "arms"
