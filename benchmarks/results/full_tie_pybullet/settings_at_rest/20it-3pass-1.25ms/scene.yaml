@@ -1,0 +1,6 @@
+sim:
+  timestep: 0.00125
+  solver_iterations: 20
+backend:
+  pybullet:
+    numNonContactInnerIterations: 3
