@@ -49,6 +49,7 @@ from lacectl.sim.gripper_control import SpatialPID, check_explicit_damping
 from lacectl.sim.lace_geometry import angles_towards, hanging_angles
 from lacectl.sim.scene import MAX_GAIN, MAX_TIMESTEP, REACH, backend_settings, choice, number
 from lacectl.sim import palette
+from lacectl.sim.arm_drive import ROTOR_INERTIA, SERVO_KP, SERVO_KV
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo
 
 NAMES = ("left", "right")
@@ -95,12 +96,8 @@ def _box_inertia(mass, half, center) -> SpatialInertia:
     return SpatialInertia.SolidBoxWithMass(mass, *(2 * h for h in half)).Shift(-np.asarray(center, dtype=float))
 
 
-# the arms' joint servos (scene.robot.kind: iiwa): SAP's implicit PD on each joint under KUKA's torque limits, the
-# gains and rotor inertia the MuJoCo backend's (lacectl_mujoco.system: ARM_KP, ARM_KV, ARM_ARMATURE)
-ARM_KP = 3000.0         # N m/rad
-ARM_KV = 100.0          # N m s/rad
-ARM_ROTOR_INERTIA = 0.1     # kg m^2
-PEDESTAL_HALF_WIDTH = 0.1   # m
+PEDESTAL_HALF_WIDTH = 0.1   # m: the square column each arm's base stands on (the arms' joint servos are SAP's
+#                             implicit PD with lacectl.sim.arm_drive's gains and rotor inertia, under KUKA's torques)
 
 
 def _drake_urdf(urdf) -> str:
@@ -309,8 +306,8 @@ class DrakeShoeSystem(ShoeSystem):
             plant.WeldFrames(bodies[-1].body_frame(), self._grippers[side].body_frame(), F)
             for j, torque in zip(joints, model.max_torque):
                 act = plant.AddJointActuator(f"{name}_arm_{j.name()}", j, float(torque))
-                act.set_controller_gains(PdControllerGains(p=ARM_KP, d=ARM_KV))
-                act.set_default_rotor_inertia(ARM_ROTOR_INERTIA)
+                act.set_controller_gains(PdControllerGains(p=SERVO_KP, d=SERVO_KV))
+                act.set_default_rotor_inertia(ROTOR_INERTIA)
             plant.set_gravity_enabled(inst, False)
             h = 0.5 * base[2, 3]
             if h > 0:

@@ -35,6 +35,7 @@ from lacectl.sim.scene import (MAX_GAIN, MAX_MASS, MAX_TIMESTEP, REACH, backend_
                                number, numbers)
 from lacectl.sim.lace_geometry import angles_towards, hanging_angles, rpy_matrix  # noqa: E402
 from lacectl.sim import palette  # noqa: E402
+from lacectl.sim.arm_drive import ROTOR_INERTIA, SERVO_KP, SERVO_KV  # noqa: E402
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo  # noqa: E402
 NAMES = ("left", "right")
 # control updates a window runs in MuJoCo before its checks are read (run_updates): the checks' numpy calls cost
@@ -256,12 +257,8 @@ def _offscreen_renderer(model, width, height):
                            f"try MUJOCO_GL=egl or osmesa") from e
 
 
-# the arms' joint servos (scene.robot.kind: iiwa): MuJoCo position actuators under KUKA's torque limits, stiff as a
-# joint impedance controller run stiff (the iiwa's own goes to 5000 N m/rad), damped near critically for the links'
-# inertia with the rotors' (armature); the arms' weight compensated, as the robot's controller does
-ARM_KP = 3000.0         # N m/rad
-ARM_KV = 100.0          # N m s/rad
-ARM_ARMATURE = 0.1      # kg m^2, each joint's reflected rotor inertia (about the iiwa's)
+# the arms' joint servos (scene.robot.kind: iiwa): MuJoCo position actuators with lacectl.sim.arm_drive's gains and
+# rotor inertia; the arms' weight compensated, as the robot's controller does
 ARM_RGBA = "0.95 0.45 0.1 1"
 
 
@@ -290,11 +287,11 @@ def with_arms(xml: str, arms, eng) -> mujoco.MjModel:
             for g in b.geoms:
                 g.contype, g.conaffinity, g.rgba = 1, 3, [float(v) for v in ARM_RGBA.split()]
             for j in b.joints:
-                j.armature = ARM_ARMATURE       # the URDF's joint damping (0.5 N m s/rad) stays
+                j.armature = ROTOR_INERTIA       # the URDF's joint damping (0.5 N m s/rad) stays
                 act = spec.add_actuator(name=f"{j.name}_servo", target=j.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
-                act.gainprm[0] = ARM_KP
+                act.gainprm[0] = SERVO_KP
                 act.biastype = mujoco.mjtBias.mjBIAS_AFFINE
-                act.biasprm[:3] = [0.0, -ARM_KP, -ARM_KV]
+                act.biasprm[:3] = [0.0, -SERVO_KP, -SERVO_KV]
                 torque = float(model.max_torque[len(bodies) - 2])
                 act.forcelimited, act.forcerange = 1, [-torque, torque]
             b = b.bodies[0] if len(b.bodies) else None

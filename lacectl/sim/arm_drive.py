@@ -22,6 +22,12 @@ from lacectl.sim.lace_geometry import rpy_matrix
 
 REACH_SLACK = 0.005     # m: a setpoint this far past the arm's straightened reach is 'reach', not a limit
 ROBOT_MODELS = {"iiwa": "iiwa14"}       # scene.robot.kind -> lacectl/data/robots/<name>.yaml
+# the arms' joint servos in an engine that servos joints implicitly (MuJoCo's position actuators, Drake's SAP PD):
+# stiff as a joint impedance controller run stiff (the iiwa's own goes to 5000 N m/rad), damped near critically for
+# the links' inertia with the rotors' (armature), under KUKA's torque limits (the robot file's)
+SERVO_KP = 3000.0           # N m/rad
+SERVO_KV = 100.0            # N m s/rad
+ROTOR_INERTIA = 0.1         # kg m^2, each joint's reflected rotor inertia (about the iiwa's)
 
 
 def shoe_obstacle(scene) -> Obstacle:
