@@ -39,21 +39,22 @@ CORES = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else
 LINKS = [7, 13, 19, 26, 39, 52, 60]   # 60: links of 2.1 cm, just over the lace's 2 cm diameter
 # (label, section, field or engine setting, values); the backend's default is marked in the table
 PARAMS = {
+    # each row changes one setting from PyBullet's default (1.25 ms, 20 iterations, 3 non-contact passes)
     "pybullet": [("contact-breaking threshold [m]", "backend", "contactBreakingThreshold", [0.001, 0.005, 0.02]),
                  ("contact ERP", "backend", "contactERP", [0.05, 0.2, 0.8]),
-                 ("solver iterations", "sim", "solver_iterations", [10, 50, 150]),
+                 ("solver iterations", "backend", "numSolverIterations", [10, 20, 50]),
+                 # Bullet's numNonContactInnerIterations: passes over the joint limits and motors in each iteration
+                 ("non-contact passes each iteration", "backend", "numNonContactInnerIterations", [1, 3, 5]),
                  ("constraint solver (1 SI, 2 MLCP-PGS)", "backend", "constraintSolverType", [1, 2]),
                  # the solver stops early once its squared residual falls below this
                  ("solver residual threshold", "backend", "solverResidualThreshold", [1e-4, 1e-2]),
-                 # Bullet's numNonContactInnerIterations: passes over the joint limits and motors in each iteration
-                 ("solver iterations, non-contact passes each", "backend", "iterations+inner",
-                  [[50, 1], [20, 1], [20, 3], [10, 5]]),
                  # 0: two friction rows each clamped on its own (a pyramid) instead of one cone
                  ("friction cone (1 implicit cone, 0 pyramid)", "backend", "enableConeFriction", [1, 0]),
-                 # kd_rot scaled with the step, keeping the explicit PID's kd_rot dt / I at the default's 1.45
-                 ("timestep [s] (kd_rot 0.001 / timestep)", "sim", "timestep", [0.001, 0.00125, 0.005 / 3, 0.0025]),
-                 ("timestep [s] at 20 iterations, 3 non-contact passes", "backend", "timestep+fast solver",
-                  [0.00125, 0.005 / 3])],     # its 1 ms is the row [20, 3] above
+                 # kd_rot 1 up to 1.25 ms, then scaled down to keep the explicit PID's kd_rot dt / I at 1.81
+                 ("timestep [s] (kd_rot min(1, 0.00125 / timestep))", "backend", "timestep",
+                  [0.001, 0.00125, 0.005 / 3, 0.0025]),
+                 ("the default before December 22, 2026 (1 ms, 50 iterations, 1 pass)", "backend", "old default",
+                  ["1 ms, 50, 1"])],
     "mujoco": [("contact time constant (solref[0]) [s]", "backend", "solref",
                 [[0.01, 1], [0.02, 1], [0.05, 1], [0.1, 1]]),
                ("contact impedance (solimp)", "backend", "solimp", [[0.9, 0.95, 0.001], [0.95, 0.99, 0.001]]),
@@ -64,9 +65,10 @@ PARAMS = {
 }
 # contactERP and solverResidualThreshold: None, Bullet's own, which no row sets (contact ERP 0.2 and 0.8 both
 # differ from leaving it unset)
-DEFAULTS = {"pybullet": {"contactBreakingThreshold": 0.005, "contactERP": None, "solver_iterations": 50,
-                         "constraintSolverType": 1, "solverResidualThreshold": None, "timestep": 0.001,
-                         "iterations+inner": [50, 1], "timestep+fast solver": None, "enableConeFriction": 1},
+DEFAULTS = {"pybullet": {"contactBreakingThreshold": 0.005, "contactERP": None, "numSolverIterations": 20,
+                         "numNonContactInnerIterations": 3, "constraintSolverType": 1,
+                         "solverResidualThreshold": None, "timestep": 0.00125, "enableConeFriction": 1,
+                         "old default": None},
             "mujoco": {"solref": [0.02, 1], "solimp": [0.9, 0.95, 0.001], "timestep": 0.005, "tolerance": 1e-8,
                        "cone+impratio": ["pyramidal", 1]}}
 
@@ -83,17 +85,11 @@ def all_cores():
 
 def scene_with(backend, section, key, value):
     scene = lacectl.SceneConfig()
-    if section == "sim":
-        setattr(scene.sim, key, value)
-        if key == "timestep" and backend == "pybullet":
-            scene.controller.kd_rot *= 0.001 / value
-    elif key == "iterations+inner":
-        scene.sim.solver_iterations = value[0]
-        scene.backend = {backend: {"numNonContactInnerIterations": value[1]}}
-    elif key == "timestep+fast solver":
-        scene = scene_with(backend, "sim", "timestep", value)
-        scene.sim.solver_iterations = 20
-        scene.backend = {backend: {"numNonContactInnerIterations": 3}}
+    if key == "timestep" and backend == "pybullet":
+        scene.controller.kd_rot = min(1.0, 0.00125 / value)
+        scene.backend = {backend: {"timestep": value}}
+    elif key == "old default":
+        scene.backend = {backend: {"timestep": 0.001, "numSolverIterations": 50, "numNonContactInnerIterations": 1}}
     elif key == "cone+impratio":
         scene.backend = {backend: {"cone": value[0], "impratio": value[1]}}
     else:

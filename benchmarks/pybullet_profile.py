@@ -112,7 +112,7 @@ def solver_analytics(system, demo):
         pb.setPhysicsEngineParameter(reportSolverAnalytics=0, physicsClientId=cid)
     its = np.array([i["numIterationsUsed"] for i in islands])
     res = np.array([i["remainingResidual"] for i in islands])
-    limit = system.scene.sim.solver_iterations
+    limit = system.engine.numSolverIterations
     return {"islands": len(islands), "iteration_limit": limit,
             "share_at_iteration_limit": float(np.mean(its >= limit)),
             "iterations_mean": float(its.mean()),

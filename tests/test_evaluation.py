@@ -112,14 +112,14 @@ def test_bad_arguments_are_clear_errors(closed):
         evaluate("half-hitch", 1)
 
 
-BAD_SCENE = {"sim": {"timestep": 0.003}}   # not a whole number of steps per 5 ms control update
+BAD_SCENE = {"backend": {"pybullet": {"timestep": 0.003}}}   # not a whole number of steps per 5 ms control update
 
 
 def test_a_worker_that_cannot_build_its_system_raises_that_error(closed):
     from lacectl import SceneConfig
     from lacectl.errors import ConfigError
     with ProcessExecutor(workers=2, backend="pybullet", scene=SceneConfig.from_dict(BAD_SCENE)) as ex:
-        with pytest.raises(ConfigError, match=r"scene.sim.timestep = 0.003: controller.update_period"):
+        with pytest.raises(ConfigError, match=r"scene.backend.pybullet.timestep = 0.003: controller.update_period"):
             evaluate(closed, 2, executor=ex)
 
 
@@ -145,7 +145,7 @@ def test_ray_raises_a_worker_build_error_as_itself(closed):
     from lacectl import SceneConfig
     from lacectl.errors import ConfigError
     try:
-        with pytest.raises(ConfigError, match=r"scene.sim.timestep = 0.003"):
+        with pytest.raises(ConfigError, match=r"scene.backend.pybullet.timestep = 0.003"):
             with make_executor("ray", 1, "pybullet", SceneConfig.from_dict(BAD_SCENE)) as ex:
                 evaluate(closed, 1, executor=ex)
     finally:

@@ -59,12 +59,12 @@ def test_a_setting_that_would_hang_a_run_is_out_of_range(data, message):
 def test_the_steps_a_scene_implies_are_checked_before_anything_is_built():
     """Each setting within its range, together they make a 60 s move of 600 000 steps at 0.1 ms."""
     scene = SceneConfig.from_dict({"sim": {"timestep": 0.0001}, "controller": {"move_time_limit": 60.0}})
-    with pytest.raises(ConfigError, match=r"scene.controller.move_time_limit = 60.0 s at scene.sim.timestep = "
-                                          r"0.0001 s: 600000 physics steps, more than the 200000"):
-        lacectl.make_system("pybullet", scene)
+    with pytest.raises(ConfigError, match=r"scene.controller.move_time_limit = 60.0 s at scene.backend.drake."
+                                          r"timestep = 0.0001 s: 600000 physics steps, more than the 200000"):
+        lacectl.make_system("drake", scene)
 
 
-@pytest.mark.parametrize("backend", ["mujoco", "drake"])
+@pytest.mark.parametrize("backend", ["mujoco", "drake", "pybullet"])
 def test_an_engine_timestep_the_scene_does_not_hold_is_checked_too(backend):
     """backend.<engine>.timestep is the engine's own; 1e-7 s divides the 5 ms update (50 000 steps), and the
     3 s rest settle would be 30 million steps."""
@@ -78,8 +78,8 @@ def test_an_engine_timestep_the_scene_does_not_hold_is_checked_too(backend):
 def test_hold_refuses_a_run_past_the_step_budget():
     with lacectl.make_system("pybullet", SceneConfig.from_dict({"sim": {"rest_settle_time": 0.0,
                                                                         "settle_time": 0.0}})) as s:
-        with pytest.raises(ConfigError, match=r"hold: seconds = 1000000000.0 s at scene.sim.timestep = 0.001 s: "
-                                              r"1000000000000 physics steps"):
+        with pytest.raises(ConfigError, match=r"hold: seconds = 1000000000.0 s at scene.backend.pybullet.timestep = "
+                                              r"0.00125 s: 800000000000 physics steps"):
             s.hold(1e9)
 
 

@@ -8,24 +8,24 @@ from lacectl.sim.lace_geometry import joint_angles
 
 
 @pytest.mark.parametrize("field, value, timestep, message", [
-    ("kd", 5000.0, 0.001, r"scene.controller.kd = 5000.0: .* kd \* sim.timestep / 1.1 kg = 4.55 must stay below 2"),
+    ("kd", 5000.0, 0.001, r"scene.controller.kd = 5000.0: .* kd \* backend.pybullet.timestep / 1.1 kg = 4.55 must "
+                          r"stay below 2"),
     # the original's rotational damping, and the default one at 2.5 ms
     ("kd_rot", 10.0, 0.001, r"scene.controller.kd_rot = 10.0: .* = 14.4 must stay below 2"),
     ("kd_rot", 1.0, 0.0025, r"scene.controller.kd_rot = 1.0: .* = 3.61 must stay below 2; .* \(at most 0.00125 s, "
                             r"4 steps a control update\)"),
 ])
 def test_explicit_damping_past_its_stability_limit_is_a_config_error(field, value, timestep, message):
-    scene = SceneConfig()
+    scene = SceneConfig(backend={"pybullet": {"timestep": timestep}})
     setattr(scene.controller, field, value)
-    scene.sim.timestep = timestep
     with pytest.raises(lacectl.ConfigError, match=message):
         lacectl.make_system("pybullet", scene)
 
 
 @pytest.mark.slow
 def test_damping_just_inside_its_limit_runs_a_move():
-    scene = SceneConfig()
-    scene.sim.timestep = 0.00125      # kd_rot dt / I = 1.81: inside the limit, and the move settles
+    scene = SceneConfig()         # the default 1.25 ms: kd_rot dt / I = 1.81, inside the limit, and the move settles
+    assert scene.backend == {}
     with lacectl.make_system("pybullet", scene) as s:
         res = s.move(Move.from_arms([0, 0, 0.05, 0], [0, 0, 0.05, 0]))
     assert res.settled and not res.diverged
@@ -36,26 +36,39 @@ def test_engine_extras_reach_bullet():
     scene = SceneConfig(backend={"pybullet": {"contactBreakingThreshold": 0.02}})
     with lacectl.make_system("pybullet", scene) as s:
         params = s.client.getPhysicsEngineParameters()
-        assert params["fixedTimeStep"] == scene.sim.timestep
-        assert params["numSolverIterations"] == scene.sim.solver_iterations
+        assert s.dt == 0.00125 and params["fixedTimeStep"] == 0.00125
+        assert params["numSolverIterations"] == 20 and params["numNonContactInnerIterations"] == 3
+
+
+@pytest.mark.slow
+def test_the_scenes_own_step_and_iterations_are_pybullets_where_its_settings_say_none():
+    """backend.pybullet.timestep / numSolverIterations None: the scene's sim.timestep and sim.solver_iterations,
+    as MuJoCo's and Drake's None timestep is."""
+    scene = SceneConfig(backend={"pybullet": {"timestep": None, "numSolverIterations": None}})
+    scene.sim.timestep, scene.sim.solver_iterations = 0.0005, 30
+    with lacectl.make_system("pybullet", scene) as s:
+        params = s.client.getPhysicsEngineParameters()
+        assert s.dt == 0.0005 and params["fixedTimeStep"] == 0.0005 and params["numSolverIterations"] == 30
+        assert s.info.timestep == 0.0005
 
 
 @pytest.mark.slow
 def test_the_settings_and_their_defaults_are_declared_in_one_dataclass():
-    """PyBulletSettings: Bullet's own default (None, not passed) for all but the 5 mm contact-breaking threshold;
-    a whole number given as 3.0 reaches Bullet as the int it takes."""
+    """PyBulletSettings: Bullet's own default (None, not passed) for all but the step, the iterations, the passes
+    and the 5 mm contact-breaking threshold; a whole number given as 4.0 reaches Bullet as the int it takes."""
     from lacectl_pybullet.system import PyBulletSettings
-    assert PyBulletSettings().parameters() == {"contactBreakingThreshold": 0.005}
-    scene = SceneConfig(backend={"pybullet": {"numNonContactInnerIterations": 3.0, "contactERP": 0.3}})
+    defaults = {"fixedTimeStep": 0.00125, "numSolverIterations": 20, "contactBreakingThreshold": 0.005,
+                "numNonContactInnerIterations": 3}
+    assert PyBulletSettings().parameters() == defaults
+    scene = SceneConfig(backend={"pybullet": {"numNonContactInnerIterations": 4.0, "contactERP": 0.3}})
     with lacectl.make_system("pybullet", scene) as s:
-        assert s.engine.parameters() == {"contactBreakingThreshold": 0.005, "contactERP": 0.3,
-                                         "numNonContactInnerIterations": 3}
-        assert s.client.getPhysicsEngineParameters()["numNonContactInnerIterations"] == 3
+        assert s.engine.parameters() == {**defaults, "contactERP": 0.3, "numNonContactInnerIterations": 4}
+        assert s.client.getPhysicsEngineParameters()["numNonContactInnerIterations"] == 4
         assert s.info.extras == s.engine.parameters()
 
 
 @pytest.mark.parametrize("settings, message", [
-    # the scene's own step and iterations, and sub-steps (the base class would not know of them): not settings
+    # sub-steps (the base class would not know of them) and Bullet's name for the step: not settings
     ({"numSubSteps": 2}, r"scene.backend.pybullet: 'numSubSteps' is unknown; known: \['allowedCcdPenetration', "),
     ({"fixedTimeStep": 0.002}, "scene.backend.pybullet: 'fixedTimeStep' is unknown"),
     ({"contactERP": 2}, "scene.backend.pybullet.contactERP = 2: must be <= 1.0"),
@@ -78,12 +91,14 @@ def test_a_lace_longer_than_a_bullet_multibody_is_a_config_error():
 
 
 def test_a_timestep_that_does_not_divide_the_control_update_is_a_config_error():
-    scene = SceneConfig()
-    scene.sim.timestep = 0.002     # 5 ms updates would silently become 4 ms, and the setpoints 20 % slow
-    with pytest.raises(lacectl.ConfigError, match="scene.sim.timestep = 0.002: controller.update_period 0.005"):
+    scene = SceneConfig(backend={"pybullet": {"timestep": 0.002}})  # 5 ms updates as 4 ms: setpoints 20 % slow
+    with pytest.raises(lacectl.ConfigError, match="scene.backend.pybullet.timestep = 0.002: controller.update_period "
+                                                  "0.005"):
         lacectl.make_system("pybullet", scene)
-    scene.sim.timestep = 0.00125
-    lacectl.make_system("pybullet", scene).close()
+    scene = SceneConfig(backend={"pybullet": {"timestep": None}})
+    scene.sim.timestep = 0.002
+    with pytest.raises(lacectl.ConfigError, match="scene.backend.pybullet.timestep = 0.002"):
+        lacectl.make_system("pybullet", scene)
 
 
 @pytest.mark.slow

@@ -40,7 +40,7 @@ from pybullet_utils.bullet_client import BulletClient  # noqa: E402
 from lacectl.errors import ConfigError  # noqa: E402
 from lacectl.sim.gripper_control import SpatialPID, check_explicit_damping  # noqa: E402
 from lacectl.sim.lace_geometry import angles_towards, hanging_angles  # noqa: E402
-from lacectl.sim.scene import REACH, backend_settings, choice, number  # noqa: E402
+from lacectl.sim.scene import MAX_TIMESTEP, REACH, backend_settings, choice, number  # noqa: E402
 from lacectl.sim import palette  # noqa: E402
 from lacectl.sim.system import DEFAULT_CAMERA, SIDES, ShoeSystem, SystemInfo  # noqa: E402
 
@@ -49,9 +49,15 @@ LACE_COLORS = (palette.LACE["left"], palette.LACE["right"])      # the one palet
 
 @dataclass(frozen=True)
 class PyBulletSettings:
-    """The setPhysicsEngineParameter settings a scene's `backend: {pybullet: {...}}` may give, by Bullet's names;
-    None (every default but one) is Bullet's own, not passed. The step and the solver iterations are the scene's
-    (sim.timestep, sim.solver_iterations), and lacectl fixes numSubSteps 0 and deterministicOverlappingPairs 1."""
+    """The settings a scene's `backend: {pybullet: {...}}` may give: the step, then setPhysicsEngineParameter's by
+    Bullet's names, where None is Bullet's own, not passed. lacectl fixes numSubSteps 0 and
+    deterministicOverlappingPairs 1. The step, the iterations and the passes default to 1.25 ms, 20 and 3: on the
+    100 benchmark conditions they gave every full-tie verdict of the 1 ms, 50-iteration setting, open and closed
+    loop, every run as sound, at 1.18x its speed (docs/results.md, "Why PyBullet stays under 3.5x")."""
+    timestep: float | None = number(0.00125, 0, MAX_TIMESTEP, lo_open=True,
+                                    doc="s; None: the scene's sim.timestep (1 ms)")
+    numSolverIterations: int | None = number(20, 1, 10000, doc="per step; None: the scene's sim.solver_iterations "
+                                             "(50). The step's cost grows with it")
     contactBreakingThreshold: float = number(0.005, 0, REACH, lo_open=True, doc="m; Bullet's default 2 cm keeps "
                                              "many speculative contacts around 1 cm laces, 5 mm gave the same stage-1 "
                                              "outcome on 24 benchmark conditions, about 25% faster")
@@ -59,8 +65,8 @@ class PyBulletSettings:
     contactERP: float | None = number(None, 0, 1.0, doc="contact error reduction per step")
     frictionERP: float | None = number(None, 0, 1.0)
     enableConeFriction: int | None = choice(None, (0, 1), doc="1: one implicit friction cone, 0: a pyramid")
-    numNonContactInnerIterations: int | None = number(None, 1, 10000, doc="passes over the joint limits and "
-                                                      "motors in each solver iteration")
+    numNonContactInnerIterations: int | None = number(3, 1, 10000, doc="passes over the joint limits and motors "
+                                                      "in each solver iteration (Bullet's own: 1)")
     constraintSolverType: int | None = choice(None, (1, 2, 3), doc="1 SI, 2 MLCP-PGS, 3 MLCP-Dantzig")
     solverResidualThreshold: float | None = number(None, 0, 1.0, doc="the solver stops once its squared residual "
                                                    "is below it")
@@ -76,10 +82,23 @@ class PyBulletSettings:
 
     def parameters(self) -> dict:
         """The keywords for setPhysicsEngineParameter: each setting that is not None, whole numbers as int
-        (Bullet refuses 3.0 for an integer)."""
+        (Bullet refuses 3.0 for an integer), the step as Bullet's fixedTimeStep."""
         hints = typing.get_type_hints(PyBulletSettings)
-        return {k: int(v) if int in typing.get_args(hints[k]) else v
-                for k, v in dataclasses.asdict(self).items() if v is not None}
+        out = {k: int(v) if int in typing.get_args(hints[k]) else v
+               for k, v in dataclasses.asdict(self).items() if v is not None}
+        out["fixedTimeStep"] = out.pop("timestep")
+        return out
+
+
+def engine_settings(scene) -> PyBulletSettings:
+    """The scene's PyBullet settings (lacectl.sim.scene.backend_settings), the step and the iterations resolved
+    (None: the scene's sim.timestep and sim.solver_iterations)."""
+    eng = backend_settings(scene, "pybullet", PyBulletSettings)
+    if eng.timestep is None:
+        eng = dataclasses.replace(eng, timestep=scene.sim.timestep)
+    if eng.numSolverIterations is None:
+        eng = dataclasses.replace(eng, numSolverIterations=scene.sim.solver_iterations)
+    return eng
 
 
 MAX_LINKS_PER_LACE = 64   # a lace is one multibody of 2 (n - 1) links; Bullet keeps the first 127 of more, silently
@@ -198,8 +217,8 @@ class PyBulletShoeSystem(ShoeSystem):
     robots = ("floating", "iiwa")
 
     def __init__(self, scene):
-        self.engine = backend_settings(scene, "pybullet", PyBulletSettings)
-        super().__init__(scene, scene.sim.timestep, "scene.sim.timestep")
+        self.engine = engine_settings(scene)
+        super().__init__(scene, self.engine.timestep, "scene.backend.pybullet.timestep")
         self.client = None
         try:
             self._new_world()
@@ -220,8 +239,7 @@ class PyBulletShoeSystem(ShoeSystem):
     # --- building ----------------------------------------------------------------
     def _build(self, extras):
         c, s = self.client, self.scene
-        c.setPhysicsEngineParameter(fixedTimeStep=self.dt, numSolverIterations=s.sim.solver_iterations,
-                                    numSubSteps=0, deterministicOverlappingPairs=1, **extras)
+        c.setPhysicsEngineParameter(numSubSteps=0, deterministicOverlappingPairs=1, **extras)
         c.setGravity(0, 0, s.sim.gravity)
         sh = s.shoe
         q_shoe = pb.getQuaternionFromEuler([0, math.pi / 2, 0])  # cylinder axis along world x
@@ -256,7 +274,8 @@ class PyBulletShoeSystem(ShoeSystem):
         c, body = self.client, self.grippers[0].body
         infos = [c.getDynamicsInfo(body, j) for j in (-1, 0, 1)]
         check_explicit_damping(self.scene.controller, self.dt, sum(i[0] for i in infos),
-                               min(sum(i[2][k] for i in infos) for k in range(3)), "PyBullet", "sim.timestep")
+                               min(sum(i[2][k] for i in infos) for k in range(3)), "PyBullet",
+                               "backend.pybullet.timestep")
 
     def _build_lace(self, side, color):
         c, la = self.client, self.scene.lace

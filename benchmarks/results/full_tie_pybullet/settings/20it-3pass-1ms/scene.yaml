@@ -89,8 +89,6 @@ controller:
   settle_speed: 0.02
   move_time_limit: 8.0
 sim:
-  timestep: 0.001
-  solver_iterations: 20
   gravity: -9.81
   settle_time: 0.5
   max_speed: 20.0
@@ -99,3 +97,5 @@ sim:
 backend:
   pybullet:
     numNonContactInnerIterations: 3
+    timestep: 0.001
+    numSolverIterations: 20

@@ -1,6 +1,5 @@
-sim:
-  timestep: 0.00125
-  solver_iterations: 20
 backend:
   pybullet:
     numNonContactInnerIterations: 3
+    timestep: 0.00125
+    numSolverIterations: 20
