@@ -1,0 +1,3 @@
+backend:
+  drake:
+    timestep: 0.0016666666666666668
