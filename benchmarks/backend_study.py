@@ -39,7 +39,8 @@ CORES = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else
 LINKS = [7, 13, 19, 26, 39, 52, 60]   # 60: links of 2.1 cm, just over the lace's 2 cm diameter
 # (label, section, field or engine setting, values); the backend's default is marked in the table
 PARAMS = {
-    # each row changes one setting from PyBullet's default (1.25 ms, 20 iterations, 3 non-contact passes)
+    # each row changes one setting from PyBULLET_BASE, the fast step judged on December 22 (docs/results.md), and
+    # the last row is the default itself (1 ms, 50 iterations, Bullet's 1 pass)
     "pybullet": [("contact-breaking threshold [m]", "backend", "contactBreakingThreshold", [0.001, 0.005, 0.02]),
                  ("contact ERP", "backend", "contactERP", [0.05, 0.2, 0.8]),
                  ("solver iterations", "backend", "numSolverIterations", [10, 20, 50]),
@@ -53,8 +54,7 @@ PARAMS = {
                  # kd_rot 1 up to 1.25 ms, then scaled down to keep the explicit PID's kd_rot dt / I at 1.81
                  ("timestep [s] (kd_rot min(1, 0.00125 / timestep))", "backend", "timestep",
                   [0.001, 0.00125, 0.005 / 3, 0.0025]),
-                 ("the default before December 22, 2026 (1 ms, 50 iterations, 1 pass)", "backend", "old default",
-                  ["1 ms, 50, 1"])],
+                 ("the default (1 ms, 50 iterations, 1 pass)", "backend", "default", ["1 ms, 50, 1"])],
     "mujoco": [("contact time constant (solref[0]) [s]", "backend", "solref",
                 [[0.01, 1], [0.02, 1], [0.05, 1], [0.1, 1]]),
                ("contact impedance (solimp)", "backend", "solimp", [[0.9, 0.95, 0.001], [0.95, 0.99, 0.001]]),
@@ -65,10 +65,12 @@ PARAMS = {
 }
 # contactERP and solverResidualThreshold: None, Bullet's own, which no row sets (contact ERP 0.2 and 0.8 both
 # differ from leaving it unset)
-DEFAULTS = {"pybullet": {"contactBreakingThreshold": 0.005, "contactERP": None, "numSolverIterations": 20,
-                         "numNonContactInnerIterations": 3, "constraintSolverType": 1,
-                         "solverResidualThreshold": None, "timestep": 0.00125, "enableConeFriction": 1,
-                         "old default": None},
+PYBULLET_BASE = {"timestep": 0.00125, "numSolverIterations": 20, "numNonContactInnerIterations": 3}
+# the value each row marks with * (PyBullet's: only its default row, the other rows being around PYBULLET_BASE)
+DEFAULTS = {"pybullet": {"contactBreakingThreshold": None, "contactERP": None, "numSolverIterations": None,
+                         "numNonContactInnerIterations": None, "constraintSolverType": None,
+                         "solverResidualThreshold": None, "timestep": None, "enableConeFriction": None,
+                         "default": "1 ms, 50, 1"},
             "mujoco": {"solref": [0.02, 1], "solimp": [0.9, 0.95, 0.001], "timestep": 0.005, "tolerance": 1e-8,
                        "cone+impratio": ["pyramidal", 1]}}
 
@@ -85,11 +87,11 @@ def all_cores():
 
 def scene_with(backend, section, key, value):
     scene = lacectl.SceneConfig()
-    if key == "timestep" and backend == "pybullet":
-        scene.controller.kd_rot = min(1.0, 0.00125 / value)
-        scene.backend = {backend: {"timestep": value}}
-    elif key == "old default":
-        scene.backend = {backend: {"timestep": 0.001, "numSolverIterations": 50, "numNonContactInnerIterations": 1}}
+    if backend == "pybullet":
+        if key != "default":
+            scene.backend = {backend: {**PYBULLET_BASE, key: value}}
+        if key == "timestep":
+            scene.controller.kd_rot = min(1.0, 0.00125 / value)
     elif key == "cone+impratio":
         scene.backend = {backend: {"cone": value[0], "impratio": value[1]}}
     else:

@@ -79,7 +79,7 @@ def test_hold_refuses_a_run_past_the_step_budget():
     with lacectl.make_system("pybullet", SceneConfig.from_dict({"sim": {"rest_settle_time": 0.0,
                                                                         "settle_time": 0.0}})) as s:
         with pytest.raises(ConfigError, match=r"hold: seconds = 1000000000.0 s at scene.backend.pybullet.timestep = "
-                                              r"0.00125 s: 800000000000 physics steps"):
+                                              r"0.001 s: 1000000000000 physics steps"):
             s.hold(1e9)
 
 

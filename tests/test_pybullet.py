@@ -24,8 +24,7 @@ def test_explicit_damping_past_its_stability_limit_is_a_config_error(field, valu
 
 @pytest.mark.slow
 def test_damping_just_inside_its_limit_runs_a_move():
-    scene = SceneConfig()         # the default 1.25 ms: kd_rot dt / I = 1.81, inside the limit, and the move settles
-    assert scene.backend == {}
+    scene = SceneConfig(backend={"pybullet": {"timestep": 0.00125}})  # kd_rot dt / I = 1.81: inside, and it settles
     with lacectl.make_system("pybullet", scene) as s:
         res = s.move(Move.from_arms([0, 0, 0.05, 0], [0, 0, 0.05, 0]))
     assert res.settled and not res.diverged
@@ -36,30 +35,34 @@ def test_engine_extras_reach_bullet():
     scene = SceneConfig(backend={"pybullet": {"contactBreakingThreshold": 0.02}})
     with lacectl.make_system("pybullet", scene) as s:
         params = s.client.getPhysicsEngineParameters()
-        assert s.dt == 0.00125 and params["fixedTimeStep"] == 0.00125
-        assert params["numSolverIterations"] == 20 and params["numNonContactInnerIterations"] == 3
+        assert s.dt == scene.sim.timestep == params["fixedTimeStep"] == 0.001
+        assert params["numSolverIterations"] == scene.sim.solver_iterations == 50
+        assert params["numNonContactInnerIterations"] == 1          # Bullet's own
 
 
 @pytest.mark.slow
-def test_the_scenes_own_step_and_iterations_are_pybullets_where_its_settings_say_none():
-    """backend.pybullet.timestep / numSolverIterations None: the scene's sim.timestep and sim.solver_iterations,
-    as MuJoCo's and Drake's None timestep is."""
-    scene = SceneConfig(backend={"pybullet": {"timestep": None, "numSolverIterations": None}})
+def test_pybullets_own_step_and_iterations_win_over_the_scenes():
+    """backend.pybullet.timestep / numSolverIterations, where given, are PyBullet's step and iterations (the scene's
+    sim values stay Drake's and MuJoCo's); None, the default, is the scene's sim.timestep and sim.solver_iterations."""
+    scene = SceneConfig(backend={"pybullet": {"timestep": 0.00125, "numSolverIterations": 20}})
     scene.sim.timestep, scene.sim.solver_iterations = 0.0005, 30
     with lacectl.make_system("pybullet", scene) as s:
         params = s.client.getPhysicsEngineParameters()
+        assert s.dt == 0.00125 and params["fixedTimeStep"] == 0.00125 and params["numSolverIterations"] == 20
+        assert s.info.timestep == 0.00125
+    scene.backend = {}
+    with lacectl.make_system("pybullet", scene) as s:
+        params = s.client.getPhysicsEngineParameters()
         assert s.dt == 0.0005 and params["fixedTimeStep"] == 0.0005 and params["numSolverIterations"] == 30
-        assert s.info.timestep == 0.0005
 
 
 @pytest.mark.slow
 def test_the_settings_and_their_defaults_are_declared_in_one_dataclass():
-    """PyBulletSettings: Bullet's own default (None, not passed) for all but the step, the iterations, the passes
-    and the 5 mm contact-breaking threshold; a whole number given as 4.0 reaches Bullet as the int it takes."""
+    """PyBulletSettings: Bullet's own default (None, not passed) for all but the 5 mm contact-breaking threshold,
+    the step and the iterations the scene's; a whole number given as 4.0 reaches Bullet as the int it takes."""
     from lacectl_pybullet.system import PyBulletSettings
-    defaults = {"fixedTimeStep": 0.00125, "numSolverIterations": 20, "contactBreakingThreshold": 0.005,
-                "numNonContactInnerIterations": 3}
-    assert PyBulletSettings().parameters() == defaults
+    assert PyBulletSettings().parameters() == {"contactBreakingThreshold": 0.005}
+    defaults = {"fixedTimeStep": 0.001, "numSolverIterations": 50, "contactBreakingThreshold": 0.005}
     scene = SceneConfig(backend={"pybullet": {"numNonContactInnerIterations": 4.0, "contactERP": 0.3}})
     with lacectl.make_system("pybullet", scene) as s:
         assert s.engine.parameters() == {**defaults, "contactERP": 0.3, "numNonContactInnerIterations": 4}

@@ -49,15 +49,15 @@ LACE_COLORS = (palette.LACE["left"], palette.LACE["right"])      # the one palet
 
 @dataclass(frozen=True)
 class PyBulletSettings:
-    """The settings a scene's `backend: {pybullet: {...}}` may give: the step, then setPhysicsEngineParameter's by
-    Bullet's names, where None is Bullet's own, not passed. lacectl fixes numSubSteps 0 and
-    deterministicOverlappingPairs 1. The step, the iterations and the passes default to 1.25 ms, 20 and 3: on the
-    100 benchmark conditions they gave every full-tie verdict of the 1 ms, 50-iteration setting, open and closed
-    loop, every run as sound, at 1.18x its speed (docs/results.md, "Why PyBullet stays under 3.5x")."""
-    timestep: float | None = number(0.00125, 0, MAX_TIMESTEP, lo_open=True,
-                                    doc="s; None: the scene's sim.timestep (1 ms)")
-    numSolverIterations: int | None = number(20, 1, 10000, doc="per step; None: the scene's sim.solver_iterations "
-                                             "(50). The step's cost grows with it")
+    """The settings a scene's `backend: {pybullet: {...}}` may give: the step and the solver iterations (None: the
+    scene's sim.timestep and sim.solver_iterations, 1 ms and 50), then setPhysicsEngineParameter's by Bullet's
+    names, where None is Bullet's own, not passed. lacectl fixes numSubSteps 0 and deterministicOverlappingPairs 1.
+    1.25 ms with 20 iterations and 3 non-contact passes runs 1.18x faster and keeps all 200 benchmark full-tie
+    verdicts, but fails the nominal first throw and loses lifts of policies that press hard, so it is not the
+    default (docs/results.md, "Why PyBullet stays under 3.5x")."""
+    timestep: float | None = number(None, 0, MAX_TIMESTEP, lo_open=True, doc="s; None: the scene's sim.timestep")
+    numSolverIterations: int | None = number(None, 1, 10000, doc="per step; None: the scene's "
+                                             "sim.solver_iterations. The step's cost grows with it")
     contactBreakingThreshold: float = number(0.005, 0, REACH, lo_open=True, doc="m; Bullet's default 2 cm keeps "
                                              "many speculative contacts around 1 cm laces, 5 mm gave the same stage-1 "
                                              "outcome on 24 benchmark conditions, about 25% faster")
@@ -65,8 +65,8 @@ class PyBulletSettings:
     contactERP: float | None = number(None, 0, 1.0, doc="contact error reduction per step")
     frictionERP: float | None = number(None, 0, 1.0)
     enableConeFriction: int | None = choice(None, (0, 1), doc="1: one implicit friction cone, 0: a pyramid")
-    numNonContactInnerIterations: int | None = number(3, 1, 10000, doc="passes over the joint limits and motors "
-                                                      "in each solver iteration (Bullet's own: 1)")
+    numNonContactInnerIterations: int | None = number(None, 1, 10000, doc="passes over the joint limits and "
+                                                      "motors in each solver iteration (Bullet's own: 1)")
     constraintSolverType: int | None = choice(None, (1, 2, 3), doc="1 SI, 2 MLCP-PGS, 3 MLCP-Dantzig")
     solverResidualThreshold: float | None = number(None, 0, 1.0, doc="the solver stops once its squared residual "
                                                    "is below it")
@@ -86,7 +86,8 @@ class PyBulletSettings:
         hints = typing.get_type_hints(PyBulletSettings)
         out = {k: int(v) if int in typing.get_args(hints[k]) else v
                for k, v in dataclasses.asdict(self).items() if v is not None}
-        out["fixedTimeStep"] = out.pop("timestep")
+        if "timestep" in out:
+            out["fixedTimeStep"] = out.pop("timestep")
         return out
 
 

@@ -150,7 +150,7 @@ class ControllerConfig:
 @dataclass
 class SimConfig:
     timestep: float = number(0.001, MIN_TIMESTEP, MAX_TIMESTEP, doc="s: the physics step of a backend whose own "
-                             "(backend.<name>.timestep) is None; Drake's by default")
+                             "(backend.<name>.timestep) is None; Drake's and PyBullet's by default")
     solver_iterations: int = number(50, 1, 10000, doc="per step: MuJoCo's, and PyBullet's where its own "
                                     "(backend.pybullet.numSolverIterations) is None")
     gravity: float = number(-9.81, -100.0, 100.0, doc="m/s^2 along z, within 10 g")
