@@ -15,7 +15,7 @@ interrupted one resumes where it stopped; with --first N or another --drake-cond
 to the name); table.md and summary.json gather them, the run on more conditions where there are two.
 Usage: python benchmarks/transfer.py [--policies demonstration stage2-throw stage2-throw-randomized
        stage2-margin-sound] [--judges mujoco mujoco-randomized pybullet drake] [--workers 2] [--drake-conditions 40]
-       [--first 100]
+       [--first 100] [--scene FILE --tag NAME]   (judges at a scene's settings: their files and columns <judge>-NAME)
 """
 import argparse
 import json
@@ -25,7 +25,7 @@ import shutil
 import time
 from pathlib import Path
 
-from lacectl import Demonstration
+from lacectl import Demonstration, SceneConfig
 from lacectl.run.evaluation import evaluate, journal_paths
 from lacectl.run.executors import ProcessExecutor
 from lacectl.task.conditions import load_condition_set
@@ -49,20 +49,26 @@ def main():
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--drake-conditions", type=int, default=DRAKE_CONDITIONS)
     ap.add_argument("--first", type=int, default=100, help="judge on the first N held-out conditions (a quick look)")
+    ap.add_argument("--scene", type=Path, help="judge at this scene's settings (e.g. an engine step), with --tag")
+    ap.add_argument("--tag", help="the scene's name in the files and the table's columns: <judge>-TAG")
     args = ap.parse_args()
+    if bool(args.scene) != bool(args.tag):
+        ap.error("--scene and --tag go together")
+    scene = SceneConfig.from_yaml(args.scene) if args.scene else None
+    tag = f"-{args.tag}" if args.tag else ""
     OUT.mkdir(parents=True, exist_ok=True)
     heldout = load_condition_set("heldout")[:args.first]
     for judge in args.judges:
         backend, randomization = JUDGES[judge]
         conds = heldout[:args.drake_conditions] if backend == "drake" else heldout
-        with ProcessExecutor(workers=args.workers, backend=backend) as pool:
+        with ProcessExecutor(workers=args.workers, backend=backend, scene=scene) as pool:
             for name in args.policies:
                 full = DRAKE_CONDITIONS if backend == "drake" else 100
-                path = OUT / f"{name}-{judge}{'' if len(conds) == full else f'-first{len(conds)}'}.json"
+                path = OUT / f"{name}-{judge}{tag}{'' if len(conds) == full else f'-first{len(conds)}'}.json"
                 if path.exists():
                     continue
                 judged = TIE_SEARCH / f"{name}-heldout.json"
-                if judge == "mujoco" and args.first == 100 and judged.exists():    # the same run: tie_search's own
+                if judge == "mujoco" and not tag and args.first == 100 and judged.exists():  # tie_search's own run
                     shutil.copyfile(judged, path)
                     continue
                 demo = Demonstration.load(str(POLICIES[name]))
@@ -95,13 +101,14 @@ def write_table():
                                                               "max_grip_force_N", "max_joint_excess_rad",
                                                               "failures")}
     (OUT / "summary.json").write_text(json.dumps(rows, indent=1))
+    columns = list(JUDGES) + sorted({j for r in rows.values() for j in r} - set(JUDGES))   # then the tagged ones
     lines = ["Full ties on held-out conditions no search saw; every policy searched (or derived) on MuJoCo. "
              "mujoco-randomized: the 'default' randomization (physics, shoe, camera), seed 0. Cell: ties, worst "
              "gripper-lace force, worst lace joint excess.", "",
-             "| policy | " + " | ".join(JUDGES) + " |", "|---|" + "---|" * len(JUDGES)]
+             "| policy | " + " | ".join(columns) + " |", "|---|" + "---|" * len(columns)]
     for name in POLICIES:
         cells = []
-        for judge in JUDGES:
+        for judge in columns:
             r = rows.get(name, {}).get(judge)
             cells.append("-" if r is None else f"{r['successes']} / {r['episodes']} ({r['max_grip_force_N']:.0f} N, "
                                                f"{r['max_joint_excess_rad']:.2f} rad)")
