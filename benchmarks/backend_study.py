@@ -37,40 +37,35 @@ OUT = Path(__file__).parent / "results"
 RESULTS = OUT / "backend_study.json"
 CORES = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else []
 LINKS = [7, 13, 19, 26, 39, 52, 60]   # 60: links of 2.1 cm, just over the lace's 2 cm diameter
-# (label, section, field or engine setting, values); the backend's default is marked in the table
+# (label, engine setting, values); the backend's default is marked in the table
 PARAMS = {
-    # each row changes one setting from PyBULLET_BASE, the fast step judged on December 22 (docs/results.md), and
+    # each row changes one setting from PYBULLET_BASE, the fast step judged on December 22 (docs/results.md), and
     # the last row is the default itself (1 ms, 50 iterations, Bullet's 1 pass)
-    "pybullet": [("contact-breaking threshold [m]", "backend", "contactBreakingThreshold", [0.001, 0.005, 0.02]),
-                 ("contact ERP", "backend", "contactERP", [0.05, 0.2, 0.8]),
-                 ("solver iterations", "backend", "numSolverIterations", [10, 20, 50]),
+    "pybullet": [("contact-breaking threshold [m]", "contactBreakingThreshold", [0.001, 0.005, 0.02]),
+                 ("contact ERP", "contactERP", [0.05, 0.2, 0.8]),
+                 ("solver iterations", "numSolverIterations", [10, 20, 50]),
                  # Bullet's numNonContactInnerIterations: passes over the joint limits and motors in each iteration
-                 ("non-contact passes each iteration", "backend", "numNonContactInnerIterations", [1, 3, 5]),
-                 ("constraint solver (1 SI, 2 MLCP-PGS)", "backend", "constraintSolverType", [1, 2]),
+                 ("non-contact passes each iteration", "numNonContactInnerIterations", [1, 3, 5]),
+                 ("constraint solver (1 SI, 2 MLCP-PGS)", "constraintSolverType", [1, 2]),
                  # the solver stops early once its squared residual falls below this
-                 ("solver residual threshold", "backend", "solverResidualThreshold", [1e-4, 1e-2]),
+                 ("solver residual threshold", "solverResidualThreshold", [1e-4, 1e-2]),
                  # 0: two friction rows each clamped on its own (a pyramid) instead of one cone
-                 ("friction cone (1 implicit cone, 0 pyramid)", "backend", "enableConeFriction", [1, 0]),
+                 ("friction cone (1 implicit cone, 0 pyramid)", "enableConeFriction", [1, 0]),
                  # kd_rot 1 up to 1.25 ms, then scaled down to keep the explicit PID's kd_rot dt / I at 1.81
-                 ("timestep [s] (kd_rot min(1, 0.00125 / timestep))", "backend", "timestep",
+                 ("timestep [s] (kd_rot min(1, 0.00125 / timestep))", "timestep",
                   [0.001, 0.00125, 0.005 / 3, 0.0025]),
-                 ("the default (1 ms, 50 iterations, 1 pass)", "backend", "default", ["1 ms, 50, 1"])],
-    "mujoco": [("contact time constant (solref[0]) [s]", "backend", "solref",
+                 ("the default (1 ms, 50 iterations, 1 pass)", "default", ["1 ms, 50, 1"])],
+    "mujoco": [("contact time constant (solref[0]) [s]", "solref",
                 [[0.01, 1], [0.02, 1], [0.05, 1], [0.1, 1]]),
-               ("contact impedance (solimp)", "backend", "solimp", [[0.9, 0.95, 0.001], [0.95, 0.99, 0.001]]),
-               ("timestep [s]", "backend", "timestep", [0.001, 0.0025, 0.005]),
-               ("solver tolerance", "backend", "tolerance", [1e-8, 1e-4, 1e-2]),
-               ("friction cone, impratio", "backend", "cone+impratio",
+               ("contact impedance (solimp)", "solimp", [[0.9, 0.95, 0.001], [0.95, 0.99, 0.001]]),
+               ("timestep [s]", "timestep", [0.001, 0.0025, 0.005]),
+               ("solver tolerance", "tolerance", [1e-8, 1e-4, 1e-2]),
+               ("friction cone, impratio", "cone+impratio",
                 [["pyramidal", 1], ["elliptic", 1], ["elliptic", 10]])],
 }
-# contactERP and solverResidualThreshold: None, Bullet's own, which no row sets (contact ERP 0.2 and 0.8 both
-# differ from leaving it unset)
 PYBULLET_BASE = {"timestep": 0.00125, "numSolverIterations": 20, "numNonContactInnerIterations": 3}
 # the value each row marks with * (PyBullet's: only its default row, the other rows being around PYBULLET_BASE)
-DEFAULTS = {"pybullet": {"contactBreakingThreshold": None, "contactERP": None, "numSolverIterations": None,
-                         "numNonContactInnerIterations": None, "constraintSolverType": None,
-                         "solverResidualThreshold": None, "timestep": None, "enableConeFriction": None,
-                         "default": "1 ms, 50, 1"},
+DEFAULTS = {"pybullet": {"default": "1 ms, 50, 1"},
             "mujoco": {"solref": [0.02, 1], "solimp": [0.9, 0.95, 0.001], "timestep": 0.005, "tolerance": 1e-8,
                        "cone+impratio": ["pyramidal", 1]}}
 
@@ -85,7 +80,7 @@ def all_cores():
         os.sched_setaffinity(0, set(CORES))
 
 
-def scene_with(backend, section, key, value):
+def scene_with(backend, key, value):
     scene = lacectl.SceneConfig()
     if backend == "pybullet":
         if key != "default":
@@ -124,12 +119,12 @@ def params(backend, old=()):
     demo = Demonstration.load(f"{backend}-open-loop")
     conds = lacectl.load_condition_set("benchmark")[: args.conditions]
     rows = []
-    for label, section, key, values in PARAMS[backend]:
+    for label, key, values in PARAMS[backend]:
         if args.keys and key not in args.keys:
             rows += [x for x in old if x["key"] == key]
             continue
         for v in values:
-            with lacectl.make_system(backend, scene_with(backend, section, key, v)) as s:
+            with lacectl.make_system(backend, scene_with(backend, key, v)) as s:
                 full = lacectl.run_demonstration(s, demo, stage="all")
                 rate = sum(full.sim_time) / sum(full.wall_time)
                 depth, bend = [], []    # a second, untimed run: the deepest contact and the largest joint angle
@@ -140,7 +135,7 @@ def params(backend, old=()):
                 episodes = [lacectl.run_demonstration(s, demo, ic, stage=1) for ic in conds]
                 ok = sum(e.success[1] for e in episodes)
                 diverged = sum("diverged" in (e.failure or "") for e in episodes)
-            rows.append({"parameter": label, "key": key, "value": v, "default": v == DEFAULTS[backend][key],
+            rows.append({"parameter": label, "key": key, "value": v, "default": v == DEFAULTS[backend].get(key),
                          "full_demo_rate": rate, "max_contacts": max(full.max_contacts),
                          "penetration_median_mm": 1000 * float(np.median(touching)),
                          "penetration_max_mm": 1000 * max(touching),

@@ -77,8 +77,7 @@ class DrakeSettings:
 
 def engine_settings(scene) -> DrakeSettings:
     """The scene's Drake settings (lacectl.sim.scene.backend_settings), the timestep resolved."""
-    eng = backend_settings(scene, "drake", DrakeSettings)
-    return eng if eng.timestep is not None else dataclasses.replace(eng, timestep=scene.sim.timestep)
+    return backend_settings(scene, "drake", DrakeSettings, timestep=scene.sim.timestep)
 
 
 def _anchor_rotation(side) -> RotationMatrix:

@@ -81,9 +81,7 @@ WARNINGS = {mujoco.mjtWarning.mjWARN_BADQACC: "bad acceleration (unstable)",
 def engine_settings(scene) -> MuJoCoSettings:
     """The scene's MuJoCo settings (lacectl.sim.scene.backend_settings), the timestep resolved; a ConfigError for a
     contact or joint-limit time constant under two timesteps (where MuJoCo would quietly raise it to that)."""
-    eng = backend_settings(scene, "mujoco", MuJoCoSettings)
-    if eng.timestep is None:
-        eng = dataclasses.replace(eng, timestep=scene.sim.timestep)
+    eng = backend_settings(scene, "mujoco", MuJoCoSettings, timestep=scene.sim.timestep)
     for name in ("solref", "limit_solref"):
         if getattr(eng, name)[0] < 2 * eng.timestep:
             raise ConfigError(f"scene.backend.mujoco.{name} = {list(getattr(eng, name))!r}: the time constant must "

@@ -94,12 +94,8 @@ class PyBulletSettings:
 def engine_settings(scene) -> PyBulletSettings:
     """The scene's PyBullet settings (lacectl.sim.scene.backend_settings), the step and the iterations resolved
     (None: the scene's sim.timestep and sim.solver_iterations)."""
-    eng = backend_settings(scene, "pybullet", PyBulletSettings)
-    if eng.timestep is None:
-        eng = dataclasses.replace(eng, timestep=scene.sim.timestep)
-    if eng.numSolverIterations is None:
-        eng = dataclasses.replace(eng, numSolverIterations=scene.sim.solver_iterations)
-    return eng
+    return backend_settings(scene, "pybullet", PyBulletSettings, timestep=scene.sim.timestep,
+                            numSolverIterations=scene.sim.solver_iterations)
 
 
 MAX_LINKS_PER_LACE = 64   # a lace is one multibody of 2 (n - 1) links; Bullet keeps the first 127 of more, silently

@@ -300,12 +300,14 @@ def check_fields(value, name: str) -> None:
         _check(f"{name}.{f.name}", v, f.metadata, kind)
 
 
-def backend_settings(scene: "SceneConfig", backend: str, settings):
+def backend_settings(scene: "SceneConfig", backend: str, settings, **scene_values):
     """The scene's `backend: {<backend>: {...}}` section as the backend's settings dataclass `settings`
     (read_fields: a setting not given keeps its default; an unknown one or a bad value is refused, named in full,
-    e.g. scene.backend.mujoco.timestep). No section, or an empty one, is every default."""
+    e.g. scene.backend.mujoco.timestep). No section, or an empty one, is every default. `scene_values` name the
+    settings that fall back to a scene value where they are None (e.g. timestep=scene.sim.timestep)."""
     section = scene.backend.get(backend)
-    return read_fields(settings, {} if section is None else section, f"scene.backend.{backend}")
+    eng = read_fields(settings, {} if section is None else section, f"scene.backend.{backend}")
+    return dataclasses.replace(eng, **{k: v for k, v in scene_values.items() if getattr(eng, k) is None})
 
 
 def _check(name: str, value, meta: dict, kind):
