@@ -29,12 +29,14 @@ from typing import Callable
 import numpy as np
 
 from lacectl.controllers.demonstration import resolve_demonstration
+from lacectl.controllers.policies import OpenLoopPolicy
 from lacectl.errors import CheckpointError, ConfigError
 from lacectl.run.evaluation import recorded_backends, run_jobs
 from lacectl.run.branches import branch_for
 from lacectl.run.executors import Job, executor_for
 from lacectl.search_checkpoint import CHECKPOINT, Checkpoint
 from lacectl.search_log import Generation, history_rows, plot_convergence, recorded_backend, write_history
+from lacectl.sim.gripper_control import move_updates
 from lacectl.sim.scene import SceneConfig
 from lacectl.task.conditions import resolve_conditions, sample_conditions
 from lacectl.task.randomization import Randomization, variations
@@ -193,6 +195,16 @@ class CMASearch:
         return np.array(self.es.mean) if self.es is not None else self.x0.copy()
 
 
+def longest_first(jobs, controller) -> list:
+    """The jobs in the order to run them: open-loop candidates with the longest setpoint plan first (its
+    control updates, move_updates: 0.75 correlated with an episode's wall time on MuJoCo's stage 1), so that a
+    generation's last episodes are its shortest and its workers finish together; the rest as they come."""
+    def planned(job):
+        p = job.policy
+        return float(move_updates(p.params, controller).sum()) if isinstance(p, OpenLoopPolicy) else 0.0
+    return sorted(jobs, key=lambda j: -planned(j))
+
+
 class CMAPolicySearch(CMASearch):
     """CMA-ES over a demonstration's policy vector, for robustness over initial conditions (thesis 4.2).
 
@@ -280,6 +292,8 @@ class CMAPolicySearch(CMASearch):
         # condition-major: a worker runs the candidates of the branch point it made
         jobs = [Job(i * len(conds) + j, p, c, self.task, branch=b, variation=v)
                 for j, (c, b, v) in enumerate(zip(conds, branches, draws)) for i, p in enumerate(policies)]
+        if not self.branch_points:
+            jobs = longest_first(jobs, self._running_on.scene.controller)
         results = sorted(run_jobs(self._running_on, jobs, self.cost), key=lambda r: r.index)
         cost = np.array([r.total_cost for r in results]).reshape(len(X), len(conds))
         ok = np.array([r.succeeded and (r.sound or not self.require_sound)

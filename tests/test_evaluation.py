@@ -90,6 +90,27 @@ def test_a_killed_worker_loses_no_results(serial_results, closed, tmp_path):
         assert again.outcomes() == serial_results.outcomes()[:1]
 
 
+@pytest.mark.parametrize("executor", ["process", pytest.param("ray", marks=pytest.mark.slow)])
+def test_a_worker_dying_with_its_next_job_sent_ahead_loses_neither(executor, tmp_path):
+    """Six MuJoCo lifts on 2 workers: each holds its next job while it runs one (PREFETCH); the worker that dies
+    takes both its jobs with it, and both come back, each result the serial executor's."""
+    from lacectl.run.executors import PREFETCH
+    assert PREFETCH >= 2
+    if executor == "ray":
+        ray = pytest.importorskip("ray")
+        ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    demo = Demonstration.load("mujoco-open-loop")
+    pol, task = demo.policy(1), Task(demo.stage_ends(1))
+    serial = evaluate(pol, 6, executor=SerialExecutor(backend="mujoco"), task=task)
+    with make_executor(executor, workers=2, backend="mujoco") as ex:
+        r = evaluate(DiesOnce(pol, tmp_path / "died"), 6, executor=ex, task=task)
+    if executor == "ray":
+        ray.shutdown()
+    assert (tmp_path / "died").exists()
+    assert r.outcomes() == serial.outcomes() and [e.index for e in r.episodes] == list(range(6))
+    assert [e.final_cost for e in r.episodes] == [e.final_cost for e in serial.episodes]
+
+
 @pytest.mark.slow
 def test_ray_gives_identical_results_and_survives_a_killed_actor(serial_results, closed, tmp_path):
     ray = pytest.importorskip("ray")

@@ -138,3 +138,22 @@ def test_a_tiny_real_search_runs_end_to_end_through_the_process_pool(tmp_path):
                    for k in (1, 2))
     assert np.array_equal(s.conditions_for(1)[0].offsets, same.conditions_for(1)[0].offsets)
     assert not np.array_equal(s.conditions_for(1)[0].offsets, other.conditions_for(1)[0].offsets)
+
+
+def test_a_generation_runs_its_longest_open_loop_plans_first():
+    """longest_first orders jobs by the setpoint plan's control updates (move_updates, the generator's own law:
+    within one update of the walked path), open-loop candidates longest first, others after them in order."""
+    from lacectl.run.executors import Job
+    from lacectl.run.feasibility import setpoint_path
+    from lacectl.search import longest_first
+    from lacectl.sim.gripper_control import move_updates
+    from lacectl.sim.scene import SceneConfig
+    scene = SceneConfig()
+    demo = Demonstration.load("mujoco-open-loop")
+    pol = demo.policy(1)
+    walked = np.bincount(setpoint_path(scene, pol.moves)[1])
+    assert np.abs(move_updates(pol.params, scene.controller) - walked).max() <= 1
+    short, longer = pol.with_vector(0.5 * pol.vector), pol.with_vector(1.5 * pol.vector)
+    closed = Demonstration.load("mujoco-closed-loop").policy(1)
+    jobs = [Job(i, p, None, demo.task(1)) for i, p in enumerate([short, closed, pol, longer])]
+    assert [j.index for j in longest_first(jobs, scene.controller)] == [3, 2, 0, 1]

@@ -166,6 +166,22 @@ def take_job(queue: deque, mine: set, others: list) -> Job:
     return job
 
 
+#: jobs a worker process holds at once: the one it runs and the next, sent ahead so that it does not wait for the
+#: parent between episodes (about 1 ms an episode, 1 % of a MuJoCo stage-1 search's worker time). The last jobs of
+#: a run go one at a time, so none waits in a busy worker's pipe while another worker is idle
+PREFETCH = 2
+
+
+def send_ahead(queue: deque, held: list, send) -> None:
+    """Give the workers jobs from `queue` (`held`: per worker, the deque of jobs it holds, None if not ready;
+    `send(k, queue)` sends worker k the next one): every worker one before any gets a second, up to PREFETCH, and
+    a second only while more jobs are left than workers, so that a run's last jobs go to whoever is idle."""
+    for depth in range(1, PREFETCH + 1):
+        for k, jobs in enumerate(held):
+            if jobs is not None and len(jobs) < depth and len(queue) > (depth > 1) * len(held):
+                send(k, queue)
+
+
 class _Retries:
     """A lost job (its worker died) is retried up to `max_retries` times, then reported as an error."""
 
@@ -261,12 +277,14 @@ class _Process:
             self.process.start()
         child.close()
         self.ready = False
-        self.job = None
+        self.jobs: deque = deque()       # sent and not yet answered, the one running first
         self.branches: set = set()       # the branch points this worker made (lacectl.run.branches)
 
 
+
 class ProcessExecutor(SerialExecutor):
-    """A pool of worker processes (spawned: no state shared with the parent), kept across runs."""
+    """A pool of worker processes (spawned: no state shared with the parent), kept across runs; each holds its
+    next job (PREFETCH) while it runs one."""
     name = "process"
 
     def __init__(self, workers: int | None = None, backend: str = "", scene: SceneConfig | None = None,
@@ -285,11 +303,8 @@ class ProcessExecutor(SerialExecutor):
         retries = _Retries(self.max_retries)
         while len(self._pool) < min(self.workers, len(queue)):
             self._pool.append(_Process(self._ctx, *self._spec))
-        while queue or any(w.job is not None for w in self._pool):
-            for w in self._pool:
-                if w.ready and w.job is None and queue:
-                    w.job = take_job(queue, w.branches, [o.branches for o in self._pool if o is not w])
-                    w.conn.send(w.job)
+        while queue or any(w.jobs for w in self._pool):
+            send_ahead(queue, [w.jobs if w.ready else None for w in self._pool], self._send)
             ready = set(wait([w.conn for w in self._pool] + [w.process.sentinel for w in self._pool]))
             for i, w in enumerate(self._pool):
                 if w.conn not in ready and w.process.sentinel not in ready:
@@ -304,29 +319,44 @@ class ProcessExecutor(SerialExecutor):
                     self.close()
                     raise pickle.loads(msg[1])
                 elif msg is not None:
-                    yield w.job.index, msg
-                    w.job = None
-                else:   # the worker is gone (or going): replace it, retry or report its job
-                    w.process.join(1)
-                    if w.process.is_alive():
-                        w.process.terminate()
-                    lost, code = w.job, w.process.exitcode
-                    if not w.ready:
-                        self.close()
-                        raise WorkerError(f"a {self.backend} worker exited (code {code}) before it was ready; a "
-                                          f"script that starts workers must do so under `if __name__ == '__main__':`")
-                    self._pool[i] = _Process(self._ctx, *self._spec)
+                    yield w.jobs.popleft().index, msg
+                else:
+                    lost = self._replace(i, queue, retries)
                     if lost is not None:
-                        out = retries.lost(lost, f"exit code {code}")
-                        if out is None:
-                            queue.appendleft(lost)
-                        else:
-                            yield lost.index, out
+                        yield lost
+
+    def _send(self, k: int, queue: deque) -> None:
+        w = self._pool[k]
+        w.jobs.append(take_job(queue, w.branches, [o.branches for o in self._pool if o is not w]))
+        w.conn.send(w.jobs[-1])
+
+    def _replace(self, i: int, queue: deque, retries: _Retries):
+        """Worker i is gone (or going): a new one in its place; the job it ran retried (None) or reported
+        ((index, output)), the jobs sent ahead to it requeued."""
+        w = self._pool[i]
+        w.process.join(1)
+        if w.process.is_alive():
+            w.process.terminate()
+        code = w.process.exitcode
+        if not w.ready:
+            self.close()
+            raise WorkerError(f"a {self.backend} worker exited (code {code}) before it was ready; a "
+                              f"script that starts workers must do so under `if __name__ == '__main__':`")
+        self._pool[i] = _Process(self._ctx, *self._spec)
+        if not w.jobs:
+            return None
+        job, *ahead = w.jobs
+        queue.extendleft(reversed(ahead))
+        out = retries.lost(job, f"exit code {code}")
+        if out is None:
+            queue.appendleft(job)
+            return None
+        return job.index, out
 
     def close(self):
         """End every worker: an idle one when told to, one mid-episode (run was interrupted) at once."""
         for w in self._pool:
-            if w.job is not None:
+            if w.jobs:
                 w.process.terminate()
                 continue
             try:
@@ -420,26 +450,32 @@ class RayExecutor(SerialExecutor):
         retries = _Retries(self.max_retries)
         while len(self._actors) < min(self.workers, len(queue)):
             self._actors.append(self._new_actor())
-        running = {}   # object ref -> (actor slot, job)
-        idle = list(range(len(self._actors)))
+        running = {}   # object ref -> (actor slot, actor, job)
+        sent = [deque() for _ in self._actors]   # per slot, its actor's jobs in flight, the one it runs first
         made = [set() for _ in self._actors]      # per slot, the branch points its actor made
         while queue or running:
-            while idle and queue:
-                slot = idle.pop()
+            def send(slot, queue):
                 job = take_job(queue, made[slot], [m for i, m in enumerate(made) if i != slot])
-                running[self._actors[slot].run.remote(job)] = (slot, job)
+                running[self._actors[slot].run.remote(job)] = (slot, self._actors[slot], job)
+                sent[slot].append(job)
+            send_ahead(queue, sent, send)
             done, _ = ray.wait(list(running), num_returns=1)
-            slot, job = running.pop(done[0])
-            idle.append(slot)
+            slot, actor, job = running.pop(done[0])
             try:
                 out = ray.get(done[0])
             except ray.exceptions.RayActorError as err:
+                if actor is not self._actors[slot]:     # another job of an actor already replaced: requeued
+                    continue
                 self._actors[slot] = self._new_actor()
                 made[slot] = set()
+                (job, *ahead), sent[slot] = sent[slot], deque()    # it died running its first; the rest never began
+                queue.extendleft(reversed(ahead))
                 out = retries.lost(job, type(err).__name__)
                 if out is None:
                     queue.appendleft(job)
                     continue
+            else:
+                sent[slot].remove(job)
             yield job.index, out
 
     def close(self):

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from lacectl.errors import ConfigError
 
 
@@ -72,6 +74,14 @@ class SetpointGenerator:
 
     def set_state(self, state):
         self.current, self.goal = list(state[0]), list(state[1])
+
+
+def move_updates(moves, cfg) -> np.ndarray:
+    """The control updates SetpointGenerator takes to walk each of `moves` ((T, 2, 4): per move and arm dx, dy, dz,
+    dw), the slower arm's: a plan's length before it runs (the width's clipping to its range left out)."""
+    d = np.abs(np.asarray(moves, dtype=float))
+    steps = np.maximum(d[..., :3].max(axis=-1) / (cfg.max_speed * cfg.update_period), d[..., 3] / cfg.max_width_step)
+    return np.ceil(steps.max(axis=-1) - 1e-9)
 
 
 def set_move_goals(setpoints, move, max_width: float) -> None:
