@@ -231,7 +231,7 @@ def train(algo: str, args) -> dict:
 def heldout(name, make_policy, backend, pool_for, conditions="heldout") -> dict:
     """Successes of a policy on the 100 held-out conditions on `backend`, cached in
     OUT/<name>-heldout-<backend>.json."""
-    from lacectl.run.evaluation import evaluate
+    from lacectl.run.evaluation import Results, evaluate
     label = "heldout" if conditions == "heldout" else "".join(c if c.isalnum() else "_" for c in conditions)
     path = OUT / f"{name}-{label}-{backend}.json"
     if not path.exists():
@@ -244,9 +244,12 @@ def heldout(name, make_policy, backend, pool_for, conditions="heldout") -> dict:
         path.write_text(json.dumps(data, indent=1))
     data = json.loads(path.read_text())
     s = data["summary"]
-    print(f"  {name} on {backend}: {s['successes']}/{s['episodes']} on {label}, mean final cost "
-          f"{s['mean_final_cost']:.4g}, {s['wall_time_s']:.0f} s", flush=True)
-    return {"successes": s["successes"], "episodes": s["episodes"], "mean_final_cost": s["mean_final_cost"],
+    res = Results.from_json(path)
+    sound = sum(e.succeeded and e.sound for e in res.episodes)     # lifted within 100 N and 0.05 rad past a limit
+    print(f"  {name} on {backend}: {s['successes']}/{s['episodes']} on {label} ({sound} of them sound), mean final "
+          f"cost {s['mean_final_cost']:.4g}, {s['wall_time_s']:.0f} s", flush=True)
+    return {"successes": s["successes"], "sound_successes": sound, "episodes": s["episodes"],
+            "mean_final_cost": s["mean_final_cost"], "max_grip_force_N": s.get("max_grip_force_N"),
             "eval_wall_s": s["wall_time_s"], "failures": s["failures"], "provenance": data.get("provenance")}
 
 
@@ -360,7 +363,7 @@ def main():
                "training": {a: json.loads((OUT / a / "state.json").read_text()) for a in algos},
                "heldout": rows}
     (OUT / "rl_baselines.json").write_text(json.dumps(summary, indent=1))
-    print("\n| method | episodes spent | training wall time | held-out MuJoCo | held-out PyBullet |")
+    print("\n| method | episodes spent | training wall time | held-out MuJoCo (sound) | held-out PyBullet (sound) |")
     print("|---|---|---|---|---|")
     search = ROOT / "benchmarks" / "results" / "search" / "tables.json"
     tables = json.loads(search.read_text()) if search.exists() else {}
@@ -372,8 +375,8 @@ def main():
                                                 else "-")
         wall = (f"{tr['train_wall_s'] / 60:.1f} min" if tr else
                 f"{cma['search_wall_s'] / 60:.1f} min" if name.startswith("cmaes") and cma else "-")
-        print(f"| {name} | {spent} | {wall} | {r.get('mujoco', {}).get('successes', '-')} | "
-              f"{r.get('pybullet', {}).get('successes', '-')} |")
+        cells = [f"{r[b]['successes']} ({r[b]['sound_successes']})" if b in r else "-" for b in ("mujoco", "pybullet")]
+        print(f"| {name} | {spent} | {wall} | {cells[0]} | {cells[1]} |")
 
 
 if __name__ == "__main__":
