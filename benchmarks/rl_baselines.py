@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import hashlib
 import json
 import subprocess
 import time
@@ -228,19 +229,28 @@ def train(algo: str, args) -> dict:
     return state
 
 
-def heldout(name, make_policy, backend, pool_for, conditions="heldout") -> dict:
+def file_sha1(path) -> str:
+    return hashlib.sha1(Path(path).read_bytes()).hexdigest()[:12]
+
+
+def heldout(name, make_policy, backend, pool_for, conditions="heldout", source=None) -> dict:
     """Successes of a policy on the 100 held-out conditions on `backend`, cached in
-    OUT/<name>-heldout-<backend>.json."""
+    OUT/<name>-heldout-<backend>.json with the sha1 of the policy's file (`source`): a cache of another version of
+    that file is evaluated again, not reused (the CMA-ES row once kept the runs of a policy searched again since)."""
     from lacectl.run.evaluation import Results, evaluate
     label = "heldout" if conditions == "heldout" else "".join(c if c.isalnum() else "_" for c in conditions)
     path = OUT / f"{name}-{label}-{backend}.json"
+    sha = file_sha1(source) if source else None
+    if path.exists() and sha and json.loads(path.read_text()).get("provenance", {}).get("policy_sha1") != sha:
+        print(f"  {path.name}: cached for another version of {source}: evaluated again", flush=True)
+        path.unlink()
     if not path.exists():
         policy, task = make_policy()
         res = evaluate(policy, conditions, stage=1, task=task, backend=backend, executor=pool_for(backend),
                        name=name)
         res.to_json(path)
         data = json.loads(path.read_text())
-        data["provenance"] = {"evaluated": time.strftime("%Y-%m-%d %H:%M:%S"), **git_state()}
+        data["provenance"] = {"evaluated": time.strftime("%Y-%m-%d %H:%M:%S"), **git_state(), "policy_sha1": sha}
         path.write_text(json.dumps(data, indent=1))
     data = json.loads(path.read_text())
     s = data["summary"]
@@ -255,6 +265,7 @@ def heldout(name, make_policy, backend, pool_for, conditions="heldout") -> dict:
 
 def evaluate_all(algos, args) -> dict:
     from lacectl import Demonstration
+    from lacectl.files import shipped
     from lacectl.envs import AgentPolicy
     from lacectl.run.executors import ProcessExecutor
     pools = {}
@@ -274,17 +285,18 @@ def evaluate_all(algos, args) -> dict:
     try:
         for backend in ("mujoco", "pybullet"):
             rows.setdefault("open-loop", {})[backend] = heldout(
-                "open-loop", demo_policy(f"{backend}-open-loop"), backend, pool_for, args.conditions)
+                "open-loop", demo_policy(f"{backend}-open-loop"), backend, pool_for, args.conditions,
+                shipped("demonstrations", f"{backend}-open-loop"))
             if CMAES.exists():
                 rows.setdefault("cmaes-open-loop-n4", {})[backend] = heldout(
-                    "cmaes-open-loop-n4", demo_policy(str(CMAES)), backend, pool_for, args.conditions)
+                    "cmaes-open-loop-n4", demo_policy(str(CMAES)), backend, pool_for, args.conditions, CMAES)
             for algo in algos:
                 path = OUT / algo / "policy.npz"
                 if path.exists():
                     def make(path=path):
                         p = AgentPolicy.load(path)
                         return p, p.task()
-                    rows.setdefault(algo, {})[backend] = heldout(algo, make, backend, pool_for, args.conditions)
+                    rows.setdefault(algo, {})[backend] = heldout(algo, make, backend, pool_for, args.conditions, path)
     finally:
         for p in pools.values():
             p.close()
