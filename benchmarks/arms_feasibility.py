@@ -66,14 +66,16 @@ def main():
              f"{args.stride} control updates an IK step; a move is feasible when both grippers stay within 5 mm and "
              "0.05 rad of their setpoints (`python benchmarks/arms_feasibility.py`).", "",
              "| demonstration | moves from | feasible | moves that fail (why, first) | joint-limit margin, worst "
-             "feasible move | arms' closest approach |", "|---|---|---|---|---|---|"]
+             "feasible move | arms' closest approach | an arm's closest approach to itself |",
+             "|---|---|---|---|---|---|---|"]
     for name, r in done.items():
         bad = [m for m in r["moves"] if not m["feasible"]]
         ok = [m for m in r["moves"] if m["feasible"]]
         margin = min(min(m["min_limit_margin"]) for m in ok) * 57.29577951308232 if ok else float("nan")
         why = f"{', '.join(str(m['move']) for m in bad)} ({bad[0]['why']})" if bad else "-"
         lines.append(f"| {name} | {r['source']} | {'yes' if r['feasible'] else 'no'} | {why} | {margin:.1f} deg | "
-                     f"{min(m['min_arm_distance'] for m in r['moves']) * 1e3:.0f} mm |")
+                     f"{min(m['min_arm_distance'] for m in r['moves']) * 1e3:.0f} mm | "
+                     f"{min(min(m['min_self_distance']) for m in r['moves']) * 1e3:.0f} mm |")
     (OUT / "feasibility.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

@@ -124,6 +124,22 @@ def test_the_arms_driven_into_each_other_stop_at_the_clearance(arm):
     assert rep.position_error.min() > 0.05
 
 
+def test_a_gripper_driven_onto_its_own_shoulder_stops_at_the_clearance(arm):
+    """Self-collision: the left gripper asked to its own arm's shoulder folds the arm until a pair of its own
+    capsules not joined by a joint reaches the clearance, and the QP says so; the right arm is untouched."""
+    ik, q, T = _ik_from_start(arm)
+    T[0, :3, 3] = arm.frames(q[0], arm.bases["left"])[0][1] + [0.0, 0.0, 0.05]
+    binding, closest = set(), []
+    for k in range(400):
+        q, rep = ik.step(q, T)
+        binding.add(rep.binding)
+        closest.append(rep.self_distance[0])
+    assert "self-collision" in binding
+    assert min(closest) > ik.clearance - 1e-6 and min(closest) < ik.clearance + 1e-3
+    assert rep.position_error[0] > 0.1 and rep.position_error[1] < 1e-3
+    assert rep.self_distance[1] > ik.clearance
+
+
 @pytest.mark.slow
 def test_the_shipped_lift_is_feasible_for_the_arms_and_the_throw_is_not():
     """Stage 1 of the open-loop demonstration: every move followed within 5 mm; the throw's mutual orbit makes each

@@ -5,8 +5,9 @@ the velocity-limited generator walks there in straight lines, `lacectl.sim.gripp
 keeps the scene's orientation throughout. `check_feasibility` walks those setpoints at the control rate through
 `TwoArmDiffIK` from the arms' start configuration (IK of the grippers' start poses from the home posture) and
 reports per move whether the arms kept both grippers on their setpoints (within `tolerance`), with the margins:
-joint limits, speed, manipulability, the arms' distance to each other and to the shoe. A move that loses a
-gripper names the arm and what held it (joint limit, speed, collision, or reach: the setpoint beyond the arm).
+joint limits, speed, manipulability, the arms' distance to each other, to themselves and to the shoe. A move
+that loses a gripper names the arm and what held it (joint limit, speed, collision, self-collision, or reach:
+the setpoint beyond the arm).
 Closed-loop moves depend on the laces, so they come from a rollout (`Trajectory.moves`); open-loop ones need none.
 """
 from __future__ import annotations
@@ -39,6 +40,7 @@ class MoveFeasibility:
     max_speed_fraction: list        # per arm, of the joint speed limits
     min_manipulability: list        # per arm
     min_arm_distance: float         # m between the arms' surfaces
+    min_self_distance: list         # m, per arm: its closest pair of its own capsules (and gripper) not joined
     min_shoe_distance: float        # m, an arm to the shoe
     updates: int
 
@@ -69,8 +71,8 @@ class FeasibilityReport:
                  f"{'feasible' if self.feasible else 'NOT feasible'} (tolerance {self.tolerance['position']} m, "
                  f"{self.tolerance['rotation']} rad)", "",
                  "| move | name | feasible | why not | worst error (m) L / R | joint-limit margin (deg) L / R "
-                 "| speed (of limit) L / R | manipulability L / R | arm-arm (m) | arm-shoe (m) |",
-                 "|---|---|---|---|---|---|---|---|---|---|"]
+                 "| speed (of limit) L / R | manipulability L / R | arm-arm (m) | self (m) L / R | arm-shoe (m) |",
+                 "|---|---|---|---|---|---|---|---|---|---|---|"]
         for m in self.moves:
             lines.append(
                 f"| {m.move} | {md_cell(m.name)} | {'yes' if m.feasible else 'no'} | {md_cell(m.why) or '-'} | "
@@ -78,7 +80,7 @@ class FeasibilityReport:
                 f"{np.degrees(m.min_limit_margin[0]):.1f} / {np.degrees(m.min_limit_margin[1]):.1f} | "
                 f"{m.max_speed_fraction[0]:.2f} / {m.max_speed_fraction[1]:.2f} | "
                 f"{m.min_manipulability[0]:.3f} / {m.min_manipulability[1]:.3f} | {m.min_arm_distance:.3f} | "
-                f"{m.min_shoe_distance:.3f} |")
+                f"{m.min_self_distance[0]:.3f} / {m.min_self_distance[1]:.3f} | {m.min_shoe_distance:.3f} |")
         return "\n".join(lines) + "\n"
 
 
@@ -180,7 +182,7 @@ def check_feasibility(scene, moves, robot: str = "iiwa14", policy: str = "", pos
     for t in range(len(moves)):
         steps = np.flatnonzero(index == t)
         worst = {"pe": np.zeros(2), "re": np.zeros(2), "margin": np.full(2, np.inf), "speed": np.zeros(2),
-                 "manip": np.full(2, np.inf), "arm": np.inf, "shoe": np.inf}
+                 "manip": np.full(2, np.inf), "arm": np.inf, "self": np.full(2, np.inf), "shoe": np.inf}
         why = ""
         for k in steps:
             v = None
@@ -196,6 +198,7 @@ def check_feasibility(scene, moves, robot: str = "iiwa14", policy: str = "", pos
             worst["speed"] = np.maximum(worst["speed"], r.speed_fraction)
             worst["manip"] = np.minimum(worst["manip"], r.manipulability)
             worst["arm"], worst["shoe"] = min(worst["arm"], r.arm_distance), min(worst["shoe"], r.shoe_distance)
+            worst["self"] = np.minimum(worst["self"], r.self_distance)
             lost = (r.position_error > position_tolerance) | (r.rotation_error > rotation_tolerance)
             if lost.any() and not why:
                 s = int(np.argmax(lost))
@@ -205,7 +208,7 @@ def check_feasibility(scene, moves, robot: str = "iiwa14", policy: str = "", pos
         rep.moves.append(MoveFeasibility(
             t, names[t] if t < len(names) else "", not why, why, worst["pe"].tolist(), worst["re"].tolist(),
             worst["margin"].tolist(), worst["speed"].tolist(), worst["manip"].tolist(), float(worst["arm"]),
-            float(worst["shoe"]), int(steps.size)))
+            worst["self"].tolist(), float(worst["shoe"]), int(steps.size)))
     rep.joints, rep.rates = np.array(joints), np.array(rates)
     rep.widths, rep.move_index = path[:, :, 3].copy(), index.copy()
     rep.times = (np.arange(len(index)) + 1) * dt

@@ -5,8 +5,9 @@ setpoint asks, v* = v_ff + K (pose error), in the least-squares sense (rows weig
 with a small pull towards the home posture in the Jacobian's null space (a damping term), subject to
 - each joint's position limits less a margin, reached in no less than one update: (q_lo - q) / dt <= qd;
 - its speed limit |qd| <= v_max, and its acceleration limit |qd - qd_prev| <= a_max dt;
-- every pair of an arm's link capsules and the other arm's capsules or gripper, and each arm's capsules and the
-  shoe, staying `clearance` apart: the distance d's rate, n . (J_a - J_b) qd, at least -(d - clearance) / tau,
+- every pair of an arm's link capsules and the other arm's capsules or gripper, every pair of one arm's own
+  capsules and gripper that no joint joins (self-collision), and each arm's capsules and the shoe, staying
+  `clearance` apart: the distance d's rate, n . (J_a - J_b) qd, at least -(d - clearance) / tau,
   the linearised velocity-damper constraint of Faverjon and Tournassoud (1987).
 OSQP is set up once, with every row's sparsity fixed, and updated in place each call (Px, Ax, q, l, u).
 The controller reports which constraint was binding where the setpoint could not be followed.
@@ -74,8 +75,10 @@ class StepReport:
     speed_fraction: np.ndarray      # (2,) the fastest joint's |qd| / v_max
     manipulability: np.ndarray      # (2,) sqrt(det(J J^T))
     arm_distance: float             # m between the arms' surfaces (capsules and the other's gripper)
+    self_distance: np.ndarray       # (2,) m, each arm's closest pair of its own capsules (and gripper) not joined
     shoe_distance: float            # m, an arm's surface to the shoe's
     binding: str                    # '' or which constraint held a gripper back: joint limit, speed, collision
+                                    # (with the other arm or the shoe), self-collision
     solved: bool
 
 
@@ -98,10 +101,14 @@ class TwoArmDiffIK:
         self.pairs = [(i, j) for i in range(k + 1) for j in range(k + 1) if (i, j) != (k, k)]
         self._pair_index = tuple(np.array(x) for x in zip(*self.pairs))
         self.shoe_rows = [(side, i, o) for side in range(2) for i in range(k) for o in range(len(self.obstacles))]
+        # within one arm, capsules i and j (k: the gripper) two or more apart along the chain; neighbours share a
+        # joint and always touch there
+        self.self_rows = [(side, i, j) for side in range(2) for i in range(k + 1) for j in range(i + 2, k + 1)]
         N = 2 * self.n
-        self.m = N + len(self.pairs) + len(self.shoe_rows)
-        pattern = np.vstack([np.eye(N), np.ones((len(self.pairs), N)), np.zeros((len(self.shoe_rows), N))])
-        for r, (side, _, _) in enumerate(self.shoe_rows):
+        self.m = N + len(self.pairs) + len(self.shoe_rows) + len(self.self_rows)
+        pattern = np.vstack([np.eye(N), np.ones((len(self.pairs), N)),
+                             np.zeros((len(self.shoe_rows) + len(self.self_rows), N))])
+        for r, (side, *_) in enumerate(self.shoe_rows + self.self_rows):
             pattern[N + len(self.pairs) + r, side * self.n:(side + 1) * self.n] = 1.0
         rows, cols = np.nonzero(pattern)
         order = np.lexsort((rows, cols))                     # CSC order: by column, then row
@@ -122,6 +129,7 @@ class TwoArmDiffIK:
         self._radii = np.append([r for _, _, r in arm.capsules], gripper_radius)
         self._moved = np.array([self._moved_by(c) for c in range(k + 1)])
         self._shoe = tuple(np.array(x, dtype=int).reshape(-1) for x in zip(*self.shoe_rows)) if self.shoe_rows else ()
+        self._self = tuple(np.array(x, dtype=int) for x in zip(*self.self_rows))
         self._obstacle_ends = np.array([[o.a, o.b] for o in self.obstacles], dtype=float).reshape(-1, 2, 3)
         self._obstacle_radii = np.array([o.radius for o in self.obstacles], dtype=float)
         self._H0 = np.kron(np.eye(2), (posture + 1e-9) * np.eye(self.n))
@@ -190,6 +198,19 @@ class TwoArmDiffIK:
                 A[rows[:, None], sn[:, None] * n + np.arange(n)] = np.einsum("mkn,mk->mn", Js, self._unit(
                     pa[near] - pb[near]))
                 l[rows] = -(d[near] - self.clearance) / self.tau
+        side, ci, cj = self._self
+        d, pa, pb = segment_distances(segs[side, ci, 0], segs[side, ci, 1], segs[side, cj, 0], segs[side, cj, 1])
+        d -= self._radii[ci] + self._radii[cj]
+        self_distance = np.array([d[side == s].min() for s in range(2)])
+        near = np.flatnonzero(d < 0.3)
+        if near.size:
+            sn = side[near]
+            Ja = arm.point_jacobians(origins[sn], axes[sn], pa[near], self._moved[ci[near]])
+            Jb = arm.point_jacobians(origins[sn], axes[sn], pb[near], self._moved[cj[near]])
+            rows = N + len(self.pairs) + len(self.shoe_rows) + near
+            A[rows[:, None], sn[:, None] * n + np.arange(n)] = np.einsum("mkn,mk->mn", Ja - Jb, self._unit(
+                pa[near] - pb[near]))
+            l[rows] = -(d[near] - self.clearance) / self.tau
         self.solver.update(Px=H[self._P_idx], q=g, Ax=A[self._A_idx], l=l, u=u)
         qd = self._solve()
         solved = qd is not None
@@ -205,16 +226,22 @@ class TwoArmDiffIK:
         q_new = q + qd.reshape(2, n) * dt
         binding = ""
         act = A @ qd
-        live = np.isfinite(l[N:])
-        if np.any(act[N:][live] <= l[N:][live] + 1e-6 * (1 + np.abs(l[N:][live]))):
+        held = np.zeros(self.m, dtype=bool)                                 # distance rows at their bound
+        live = np.flatnonzero(np.isfinite(l[N:])) + N
+        held[live] = act[live] <= l[live] + 1e-6 * (1 + np.abs(l[live]))
+        own = N + len(self.pairs) + len(self.shoe_rows)                    # the self-collision rows from here
+        if held[:own].any():
             binding = "collision"
+        elif held[own:].any():
+            binding = "self-collision"
         elif np.any(near := np.minimum(q_new - self.arm.lower, self.arm.upper - q_new) < self.arm.limit_margin + 1e-3):
             s, j = divmod(int(np.argmax(near)), n)
             binding = f"joint limit (joint {j + 1})"
         elif np.any(np.abs(qd) >= np.tile(self.arm.max_speed, 2) * (1 - 1e-6)):
             binding = "speed"
         speed = (np.abs(qd).reshape(2, n) / self.arm.max_speed).max(axis=1)
-        return q_new, StepReport(pe, re, margin, speed, manip, arm_distance, shoe_distance, binding, solved)
+        return q_new, StepReport(pe, re, margin, speed, manip, arm_distance, self_distance, shoe_distance, binding,
+                                 solved)
 
     def _solve(self):
         res = self.solver.solve(raise_error=False)
