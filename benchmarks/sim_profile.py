@@ -6,8 +6,9 @@ gripper controller (the spatial PID or the engine's servo targets), the setpoint
 settle and limit checks, observation building, and everything else (the control flow, the policy, reset, the
 knot check). A timer counts its method's own time, not that of timed methods it calls; each adds about a
 microsecond, which lands in "everything else". MuJoCo's Python share is also read without timers, from its own
-step timer. Beside every rate: the ratio to a fixed pure-engine loop of the same engine measured in the same run
-(yardstick.py), so that figures from different days compare. Prints the tables and writes
+step timer, and mj_step is split by MuJoCo's own timers (constraint solver, collision, ...). Beside every rate:
+the ratio to a fixed pure-engine loop of the same engine measured in the same run (yardstick.py), so that figures
+from different days compare. Prints the tables and writes
 benchmarks/results/sim_profile.json and sim_profile.md.
 Usage: python benchmarks/sim_profile.py [--backend drake mujoco pybullet] [--repeats 3]
 """
@@ -40,6 +41,13 @@ METHODS = {"contact and force reads": ["contacts", "gripper_lace_forces", "gripp
            "divergence, settle and limit checks": ["divergence_screen", "divergence", "lace_defect", "joint_excess",
                                                    "settled", "gripper_speeds_squared", "_first_to_judge"],
            "observation building": ["observe"]}
+
+
+# MuJoCo's own timers that split mj_step (their durations, as a share of mjTIMER_STEP's)
+MUJOCO_STAGES = {"constraint solver": "mjTIMER_CONSTRAINT", "collision": "mjTIMER_POS_COLLISION",
+                 "kinematics": "mjTIMER_POS_KINEMATICS", "inertia": "mjTIMER_POS_INERTIA",
+                 "constraint assembly": "mjTIMER_POS_MAKE", "velocity": "mjTIMER_VELOCITY",
+                 "actuation": "mjTIMER_ACTUATION", "integration": "mjTIMER_ADVANCE"}
 
 
 class Timers:
@@ -125,8 +133,12 @@ def profile(backend):
             lacectl.run_demonstration(system, demo, stage="all")
             wall = time.perf_counter() - t
             step = system.data.timer[mujoco.mjtTimer.mjTIMER_STEP].duration
-            shares.append((wall, 1 - step / wall))
-        best["untimed"] = {"wall_s": min(shares)[0], "python_share": min(shares)[1]}
+            inside = {name: system.data.timer[getattr(mujoco.mjtTimer, key)].duration / step
+                      for name, key in MUJOCO_STAGES.items()}
+            shares.append((wall, 1 - step / wall, inside))
+        wall, python, inside = min(shares, key=lambda x: x[0])
+        inside["the rest of mj_step"] = 1 - sum(inside.values())
+        best["untimed"] = {"wall_s": wall, "python_share": python, "mj_step_stages": inside}
     best["version"], best["timestep"] = system.info.version, system.info.timestep
     system.close()
     return best
@@ -159,7 +171,8 @@ lines.append("| real time factor (over its yardstick) | " + " | ".join(
 if "mujoco" in results["backends"]:
     u = results["backends"]["mujoco"]["untimed"]
     lines += ["", f"MuJoCo without timers: {u['wall_s']:.2f} s wall, Python (everything but mj_step) "
-                  f"{100 * u['python_share']:.1f} % of it."]
+                  f"{100 * u['python_share']:.1f} % of it. Inside mj_step, by MuJoCo's own timers: "
+              + ", ".join(f"{k} {100 * v:.0f} %" for k, v in u["mj_step_stages"].items()) + "."]
 table = "\n".join(lines)
 print(table)
 out = Path(__file__).parent / "results"
