@@ -24,13 +24,14 @@ from __future__ import annotations
 
 import argparse
 import csv
-import hashlib
 import json
 import subprocess
 import time
 from pathlib import Path
 
 import numpy as np
+
+from judged import policy_file, stamp, still_valid
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "benchmarks" / "results" / "rl"
@@ -229,29 +230,22 @@ def train(algo: str, args) -> dict:
     return state
 
 
-def file_sha1(path) -> str:
-    return hashlib.sha1(Path(path).read_bytes()).hexdigest()[:12]
-
-
-def heldout(name, make_policy, backend, pool_for, conditions="heldout", source=None) -> dict:
+def heldout(name, make_policy, backend, pool_for, conditions, source) -> dict:
     """Successes of a policy on the 100 held-out conditions on `backend`, cached in
     OUT/<name>-heldout-<backend>.json with the sha1 of the policy's file (`source`): a cache of another version of
     that file is evaluated again, not reused (the CMA-ES row once kept the runs of a policy searched again since)."""
     from lacectl.run.evaluation import Results, evaluate
     label = "heldout" if conditions == "heldout" else "".join(c if c.isalnum() else "_" for c in conditions)
     path = OUT / f"{name}-{label}-{backend}.json"
-    sha = file_sha1(source) if source else None
-    if path.exists() and sha and json.loads(path.read_text()).get("provenance", {}).get("policy_sha1") != sha:
-        print(f"  {path.name}: cached for another version of {source}: evaluated again", flush=True)
-        path.unlink()
-    if not path.exists():
+    if not still_valid(path, source):
         policy, task = make_policy()
         res = evaluate(policy, conditions, stage=1, task=task, backend=backend, executor=pool_for(backend),
                        name=name)
         res.to_json(path)
         data = json.loads(path.read_text())
-        data["provenance"] = {"evaluated": time.strftime("%Y-%m-%d %H:%M:%S"), **git_state(), "policy_sha1": sha}
+        data["provenance"] = {"evaluated": time.strftime("%Y-%m-%d %H:%M:%S"), **git_state()}
         path.write_text(json.dumps(data, indent=1))
+        stamp(path, source)
     data = json.loads(path.read_text())
     s = data["summary"]
     res = Results.from_json(path)
@@ -265,7 +259,6 @@ def heldout(name, make_policy, backend, pool_for, conditions="heldout", source=N
 
 def evaluate_all(algos, args) -> dict:
     from lacectl import Demonstration
-    from lacectl.files import shipped
     from lacectl.envs import AgentPolicy
     from lacectl.run.executors import ProcessExecutor
     pools = {}
@@ -286,7 +279,7 @@ def evaluate_all(algos, args) -> dict:
         for backend in ("mujoco", "pybullet"):
             rows.setdefault("open-loop", {})[backend] = heldout(
                 "open-loop", demo_policy(f"{backend}-open-loop"), backend, pool_for, args.conditions,
-                shipped("demonstrations", f"{backend}-open-loop"))
+                policy_file("open-loop", backend))
             if CMAES.exists():
                 rows.setdefault("cmaes-open-loop-n4", {})[backend] = heldout(
                     "cmaes-open-loop-n4", demo_policy(str(CMAES)), backend, pool_for, args.conditions, CMAES)

@@ -20,6 +20,8 @@ from lacectl.run.evaluation import evaluate
 from lacectl.run.executors import ProcessExecutor
 from lacectl.search import CHECKPOINT, CMAPolicySearch, SearchConfig
 
+from judged import policy_file, stamp, still_valid
+
 OUT = Path(__file__).parent / "results" / "search"
 THESIS_4_1 = {1: 92, 4: 91, 8: 98, 16: 100}
 THESIS_4_2 = {"open-loop": (46, 91), "closed-loop": (90, 99)}
@@ -68,11 +70,14 @@ def main():
 
 
 def judge(name, policy, pool):
-    """Benchmark successes of a policy, cached in OUT/<name>-benchmark.json."""
+    """Benchmark successes of a policy, cached in OUT/<name>-benchmark.json (judged again for another version of
+    the policy's file: judged.py)."""
     path = OUT / f"{name}-benchmark.json"
-    if not path.exists():
+    source = policy_file(policy, pool.backend)
+    if not still_valid(path, source):
         res = evaluate(policy, "benchmark", stage=1, executor=pool)
         res.to_json(path)
+        stamp(path, source)
     s = json.loads(path.read_text())["summary"]
     print(f"  {name}: {s['successes']}/{s['episodes']} on the benchmark, mean final cost "
           f"{s['mean_final_cost']:.4g}", flush=True)

@@ -30,6 +30,8 @@ from lacectl.run.executors import ProcessExecutor
 from lacectl.search import CHECKPOINT, CMAPolicySearch, SearchConfig
 from lacectl.sim.scene import SceneConfig
 
+from judged import policy_file, stamp, still_valid
+
 SEARCHES = {"stage2-cost": dict(stage=2, only_stage=True, cost="default"),
             "stage2-throw": dict(stage=2, only_stage=True, cost="throw"),
             "whole-cost": dict(stage="all", only_stage=False, cost="default"),
@@ -65,7 +67,8 @@ def main():
                                                        "sigma0", "penalty", "conditions", "scene")}
     scene = SceneConfig.load(args.scene) if args.scene else None
     with ProcessExecutor(workers=args.workers, backend=args.backend, scene=scene) as pool:
-        summary["runs"]["demonstration"] = judge(out, "demonstration", args.policy, pool, args.conditions)
+        summary["runs"]["demonstration"] = judge(out, "demonstration", args.policy, pool, args.conditions,
+                                                 args.backend)
         for name in args.only:
             folder = out / name
             spec = dict(SEARCHES[name])
@@ -79,7 +82,7 @@ def main():
                   f"{samples}{' (resuming)' if resume else ''}", flush=True)
             search.run(resume=resume, progress=lambda line: print("  " + line, flush=True))
             h = search.history
-            row = judge(out, name, str(folder / "mean.yaml"), pool, args.conditions)
+            row = judge(out, name, str(folder / "mean.yaml"), pool, args.conditions, args.backend)
             row.update({"parameters": int(search.x0.size), "episodes": h[-1].evaluations,
                         "skipped_conditions": sum(g.skipped for g in h),
                         "search_wall_s": round(sum(g.generation_s for g in h), 1),
@@ -87,21 +90,25 @@ def main():
             summary["runs"][name] = row
             summary_path.write_text(json.dumps(summary, indent=1))
         for name, r in summary["runs"].items():      # every row's judgement read again, columns added since included
+            policy = args.policy if name == "demonstration" else str(out / name / "mean.yaml")
             if (out / f"{name}-{args.conditions}.json").exists():
-                r.update(judge(out, name, None, pool, args.conditions))
+                r.update(judge(out, name, policy, pool, args.conditions, args.backend))
     summary_path.write_text(json.dumps(summary, indent=1))
     table = render(summary)
     (out / "table.md").write_text(table)
     print(table)
 
 
-def judge(out, name, policy, pool, conditions):
-    """Full ties of a policy on the condition set, cached in <name>-<conditions>.json."""
+def judge(out, name, policy, pool, conditions, backend):
+    """Full ties of a policy on the condition set, cached in <name>-<conditions>.json (judged again for another
+    version of the policy's file: judged.py)."""
     path = out / f"{name}-{conditions}.json"
-    if not path.exists():
+    source = policy_file(policy, backend)
+    if not still_valid(path, source):
         t = time.perf_counter()
         res = evaluate(policy, conditions, stage="all", executor=pool)
         res.to_json(path)
+        stamp(path, source)
         print(f"  judged {name} on {conditions} in {time.perf_counter() - t:.0f} s (load {os.getloadavg()[0]:.1f})",
               flush=True)
     data = json.loads(path.read_text())

@@ -19,7 +19,6 @@ Usage: python benchmarks/transfer.py [--policies demonstration stage2-throw stag
        [--first 100] [--scene FILE --tag NAME]   (judges at a scene's settings: their files and columns <judge>-NAME)
 """
 import argparse
-import hashlib
 import json
 import os
 import re
@@ -29,9 +28,10 @@ from pathlib import Path
 
 from lacectl import Demonstration, SceneConfig
 from lacectl.run.evaluation import evaluate, journal_paths
-from lacectl.files import shipped
 from lacectl.run.executors import ProcessExecutor
 from lacectl.task.conditions import load_condition_set
+
+from judged import policy_file, stamp, still_valid
 
 RESULTS = Path(__file__).parent / "results"
 OUT = RESULTS / "transfer"
@@ -68,17 +68,13 @@ def main():
             for name in args.policies:
                 full = DRAKE_CONDITIONS if backend == "drake" else 100
                 path = OUT / f"{name}-{judge}{tag}{'' if len(conds) == full else f'-first{len(conds)}'}.json"
-                source = POLICIES[name] if isinstance(POLICIES[name], Path) else shipped("demonstrations",
-                                                                                          POLICIES[name])
-                sha = hashlib.sha1(source.read_bytes()).hexdigest()[:12]
-                if path.exists() and json.loads(path.read_text()).get("policy_sha1") == sha:
+                source = policy_file(POLICIES[name])
+                if still_valid(path, source):
                     continue
-                if path.exists():       # judged for another version of the policy's file: judged again
-                    print(f"{path.name}: judged for another version of {source}: judged again", flush=True)
                 judged = TIE_SEARCH / f"{name}-heldout.json"
                 if judge == "mujoco" and not tag and args.first == 100 and judged.exists():  # tie_search's own run
                     shutil.copyfile(judged, path)
-                    stamp(path, sha)
+                    stamp(path, source)
                     continue
                 demo = Demonstration.load(str(POLICIES[name]))
                 stem = path.with_suffix("")
@@ -89,18 +85,11 @@ def main():
                                journal=stem, resume=journal_paths(stem)[0].exists())
                 res.conditions = "heldout" if len(conds) == 100 else f"heldout[:{len(conds)}]"
                 res.to_json(path)
-                stamp(path, sha)
+                stamp(path, source)
                 journal_paths(stem)[0].unlink()
                 print(f"{name} on {judge}: {res.successes()} / {res.n} full ties in {time.perf_counter() - t:.0f} s "
                       f"(load {os.getloadavg()[0]:.1f})", flush=True)
     write_table()
-
-
-def stamp(path: Path, sha: str) -> None:
-    """The sha1 of the policy file a judgement judged, in its JSON: a later version of the file is judged again."""
-    data = json.loads(path.read_text())
-    data["policy_sha1"] = sha
-    path.write_text(json.dumps(data, indent=1))
 
 
 def write_table():
