@@ -5,9 +5,8 @@ import hashlib
 import json
 from pathlib import Path
 
+from lacectl.controllers.demonstration import ALIASES
 from lacectl.files import shipped
-
-ALIASES = ("open-loop", "closed-loop")       # the backend's own demonstrations
 
 
 def policy_file(policy, backend: str = "") -> Path:

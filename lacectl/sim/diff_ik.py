@@ -190,27 +190,12 @@ class TwoArmDiffIK:
             d, pa, pb = segment_distances(S[:, 0], S[:, 1], O[:, 0], O[:, 1])
             d -= self._radii[cap] + self._obstacle_radii[obs]
             shoe_distance = float(d.min())
-            near = np.flatnonzero(d < 0.3)
-            if near.size:
-                sn = side[near]
-                Js = arm.point_jacobians(origins[sn], axes[sn], pa[near], self._moved[cap[near]])
-                rows = N + len(self.pairs) + near
-                A[rows[:, None], sn[:, None] * n + np.arange(n)] = np.einsum("mkn,mk->mn", Js, self._unit(
-                    pa[near] - pb[near]))
-                l[rows] = -(d[near] - self.clearance) / self.tau
+            self._one_arm_rows(A, l, N + len(self.pairs), side, d, pa, pb, origins, axes, cap)
         side, ci, cj = self._self
         d, pa, pb = segment_distances(segs[side, ci, 0], segs[side, ci, 1], segs[side, cj, 0], segs[side, cj, 1])
         d -= self._radii[ci] + self._radii[cj]
         self_distance = np.array([d[side == s].min() for s in range(2)])
-        near = np.flatnonzero(d < 0.3)
-        if near.size:
-            sn = side[near]
-            Ja = arm.point_jacobians(origins[sn], axes[sn], pa[near], self._moved[ci[near]])
-            Jb = arm.point_jacobians(origins[sn], axes[sn], pb[near], self._moved[cj[near]])
-            rows = N + len(self.pairs) + len(self.shoe_rows) + near
-            A[rows[:, None], sn[:, None] * n + np.arange(n)] = np.einsum("mkn,mk->mn", Ja - Jb, self._unit(
-                pa[near] - pb[near]))
-            l[rows] = -(d[near] - self.clearance) / self.tau
+        self._one_arm_rows(A, l, N + len(self.pairs) + len(self.shoe_rows), side, d, pa, pb, origins, axes, ci, cj)
         self.solver.update(Px=H[self._P_idx], q=g, Ax=A[self._A_idx], l=l, u=u)
         qd = self._solve()
         solved = qd is not None
@@ -242,6 +227,21 @@ class TwoArmDiffIK:
         speed = (np.abs(qd).reshape(2, n) / self.arm.max_speed).max(axis=1)
         return q_new, StepReport(pe, re, margin, speed, manip, arm_distance, self_distance, shoe_distance, binding,
                                  solved)
+
+    def _one_arm_rows(self, A, l, first, side, d, pa, pb, origins, axes, cap_a, cap_b=None):
+        """Velocity-damper rows from `first` on for pairs within one arm's columns (`side`): point pa on capsule
+        cap_a against pb on the same arm's cap_b (self-collision) or on a fixed obstacle (cap_b None), each pair
+        closer than 0.3 m."""
+        near = np.flatnonzero(d < 0.3)
+        if not near.size:
+            return
+        n, sn = self.n, side[near]
+        J = self.arm.point_jacobians(origins[sn], axes[sn], pa[near], self._moved[cap_a[near]])
+        if cap_b is not None:
+            J = J - self.arm.point_jacobians(origins[sn], axes[sn], pb[near], self._moved[cap_b[near]])
+        rows = first + near
+        A[rows[:, None], sn[:, None] * n + np.arange(n)] = np.einsum("mkn,mk->mn", J, self._unit(pa[near] - pb[near]))
+        l[rows] = -(d[near] - self.clearance) / self.tau
 
     def _solve(self):
         res = self.solver.solve(raise_error=False)
